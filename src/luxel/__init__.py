@@ -1,0 +1,30 @@
+"""luxel: a classical CPU rendering pipeline from first principles.
+
+The maths is SPEC.md's: homogeneous transformations (§2), the elementary
+illumination model (§3), flat / Gouraud / Phong shading (§4).
+
+    import luxel as lx
+    scene = lx.Scene(ambient=(0.2, 0.2, 0.2))
+    scene.add(lx.primitives.sphere(), lx.Material(diffuse=(0.8, 0.2, 0.2), specular=1, shininess=32))
+    scene.add_light(lx.PointLight(position=(3, 4, 5), intensity=(1, 1, 1), d0=1.0))
+    frame = lx.render(scene, lx.Camera(eye=(0, 0, 4)), width=640, height=480, shading="phong")
+    frame.save("out.png")
+"""
+
+from . import transforms
+from .errors import LuxelError
+from .geometry import Mesh, primitives
+from .image import Frame
+from .render import render
+from .scene.camera import Camera, OrthographicCamera
+from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
+from .scene.materials import Material
+from .scene.scene import DrawList, Node, Scene
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light", "LuxelError",
+    "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene", "SpotLight",
+    "primitives", "render", "transforms",
+]

@@ -1,0 +1,283 @@
+"""Primitive meshes: sphere, cube, plane, cylinder, cone, torus.
+
+Every primitive is centred at the origin, has outward unit vertex normals,
+UVs in [0, 1]² (SPEC §5: v = 0 at the image's bottom row) and faces
+counter-clockwise seen from outside, so (b - a) x (c - a) points outward.
+No primitive contains a zero-area face.
+
+Round shapes share one longitude convention (y is the axis): u runs around
+the y axis, counter-clockwise seen from +y (the right-hand rule about +y,
+z turning towards x), and is the direction "to the right" seen from outside
+with y up, so textures are not mirrored. u = 0.5 faces +z (towards a default
+camera); the seam (u = 0 and u = 1, duplicated vertices) is at -z.
+
+Where a quad grid is used, its vertices are laid out row-major with v along
+rows and u along columns; since ∂p/∂u x ∂p/∂v points outward, the quad
+(a, b, c, d) = ((i, j), (i, j+1), (i+1, j+1), (i+1, j)) splits into the
+counter-clockwise triangles (a, b, c) and (a, c, d).
+"""
+
+from __future__ import annotations
+
+import math
+import operator
+
+import numpy as np
+
+from luxel.errors import LuxelError
+from luxel.geometry.mesh import Mesh
+
+__all__ = ["sphere", "cube", "plane", "cylinder", "cone", "torus"]
+
+
+# ----------------------------------------------------------------- validation
+def _length(fn: str, name: str, value) -> float:
+    """A finite number > 0, or LuxelError."""
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        x = math.nan
+    if isinstance(value, bool) or not (math.isfinite(x) and x > 0.0):
+        raise LuxelError(f"{fn}: {name} must be a finite number > 0, got {value!r}")
+    return x
+
+
+def _count(fn: str, name: str, value, minimum: int) -> int:
+    """An integer >= minimum, or LuxelError."""
+    try:
+        n = operator.index(value)
+    except TypeError:
+        n = None
+    if isinstance(value, bool) or n is None or n < minimum:
+        raise LuxelError(f"{fn}: {name} must be an integer >= {minimum}, got {value!r}")
+    return int(n)
+
+
+# -------------------------------------------------------------------- helpers
+def _longitude(n: int):
+    """u (n+1,) = j / n and the unit radial direction (sx, sz) at each u.
+
+    (sx, sz) = (-sin 2πu, -cos 2πu): u = 0 at -z, u = 0.5 at +z; the last
+    column is an exact copy of the first, so the seam welds exactly.
+    """
+    u = np.arange(n + 1) / n
+    theta = 2.0 * np.pi * u
+    sx, sz = -np.sin(theta) + 0.0, -np.cos(theta) + 0.0     # + 0.0: no -0.0
+    sx[-1], sz[-1] = sx[0], sz[0]
+    return u, sx, sz
+
+
+def _grid_faces(rows: int, cols: int, offset: int = 0) -> np.ndarray:
+    """Triangles (2 (rows-1)(cols-1), 3) of a row-major rows x cols vertex grid."""
+    i, j = np.meshgrid(np.arange(rows - 1), np.arange(cols - 1), indexing="ij")
+    a = offset + i * cols + j
+    b, d = a + 1, a + cols
+    c = d + 1
+    tris = np.stack([np.stack([a, b, c], -1), np.stack([a, c, d], -1)], axis=-2)
+    return tris.reshape(-1, 3)
+
+
+def _cap(sx, sz, y: float, radius: float, up: bool, offset: int):
+    """A flat disc at height y facing +y (up) or -y: a centre vertex then a
+    ring of n vertices (the seam column of sx, sz dropped).
+
+    Returns positions (n+1, 3), normals, uvs (n+1, 2), faces (n, 3). UVs are
+    the planar projection seen from outside: u along +x, v along -z (top) or
+    +z (bottom).
+    """
+    sx, sz = sx[:-1], sz[:-1]
+    n = len(sx)
+    cx = np.concatenate([[0.0], sx])
+    cz = np.concatenate([[0.0], sz])
+    positions = np.stack([radius * cx, np.full(n + 1, y), radius * cz], axis=1)
+    normals = np.tile([0.0, 1.0 if up else -1.0, 0.0], (n + 1, 1))
+    uvs = np.stack([0.5 + 0.5 * cx, 0.5 - 0.5 * cz if up else 0.5 + 0.5 * cz], axis=1)
+    j = np.arange(n)
+    ring, ring_next = offset + 1 + j, offset + 1 + (j + 1) % n
+    centre = np.full(n, offset)
+    # The ring runs counter-clockwise seen from +y.
+    faces = np.stack([centre, ring, ring_next] if up else [centre, ring_next, ring], axis=1)
+    return positions, normals, uvs, faces
+
+
+def _assemble(parts, name: str) -> Mesh:
+    """One Mesh from [(positions, normals, uvs, faces), ...] with faces already
+    offset into the concatenated vertex arrays."""
+    positions, normals, uvs, faces = (np.concatenate(x) for x in zip(*parts))
+    return Mesh(positions, faces, normals, uvs, name=name)
+
+
+# ----------------------------------------------------------------- primitives
+def sphere(radius=1.0, slices=32, stacks=16) -> Mesh:
+    """A UV sphere of `radius` with y as the pole axis.
+
+    `slices` (>= 3) segments around y, `stacks` (>= 2) from pole to pole.
+    u is the longitude (seam at -z, duplicated), v = 0 at the south pole
+    (y = -radius) to 1 at the north pole. Each pole has one vertex per slice
+    with u at the slice's middle, and one triangle per slice, so no triangle is
+    degenerate. Normals are exact: position / radius.
+
+    Vertices: 2 slices + (stacks - 1)(slices + 1); triangles: 2 slices (stacks - 1).
+    """
+    r = _length("sphere", "radius", radius)
+    ns = _count("sphere", "slices", slices, 3)
+    nt = _count("sphere", "stacks", stacks, 2)
+
+    u, sx, sz = _longitude(ns)
+    v = np.arange(1, nt) / nt                                  # interior rings
+    phi = np.pi * v - 0.5 * np.pi                              # latitude
+    cos_phi, sin_phi = np.cos(phi), np.sin(phi)
+    ring_n = np.stack(np.broadcast_arrays(cos_phi[:, None] * sx, sin_phi[:, None],
+                                          cos_phi[:, None] * sz), axis=-1).reshape(-1, 3)
+    ring_uv = np.stack(np.meshgrid(u, v), axis=-1).reshape(-1, 2)
+
+    pole_u = (np.arange(ns) + 0.5) / ns
+    south_n = np.tile([0.0, -1.0, 0.0], (ns, 1))
+    north_n = np.tile([0.0, 1.0, 0.0], (ns, 1))
+    normals = np.concatenate([south_n, ring_n, north_n])
+    uvs = np.concatenate([np.stack([pole_u, np.zeros(ns)], 1), ring_uv,
+                          np.stack([pole_u, np.ones(ns)], 1)])
+
+    cols = ns + 1
+    first_ring = ns                                            # index of ring 1, column 0
+    last_ring = first_ring + (nt - 2) * cols                   # ring nt-1, column 0
+    north = first_ring + (nt - 1) * cols
+    j = np.arange(ns)
+    south_faces = np.stack([j, first_ring + j + 1, first_ring + j], axis=1)
+    body_faces = _grid_faces(nt - 1, cols, offset=first_ring)
+    north_faces = np.stack([last_ring + j, last_ring + j + 1, north + j], axis=1)
+    faces = np.concatenate([south_faces, body_faces, north_faces])
+    return Mesh(r * normals, faces, normals, uvs, name="sphere")
+
+
+def cube(size=2.0) -> Mesh:
+    """An axis-aligned cube with edge `size` (default 2: corners at ±1).
+
+    24 vertices (4 per face, flat normals), 12 triangles. Each face has UVs
+    [0, 1]² upright seen from outside: the side faces with v up +y, the top
+    with v towards -z, the bottom with v towards +z.
+    """
+    h = 0.5 * _length("cube", "size", size)
+    # (normal, u direction, v direction) per face, with u x v = normal.
+    frames = np.array([
+        [[1, 0, 0], [0, 0, -1], [0, 1, 0]],
+        [[-1, 0, 0], [0, 0, 1], [0, 1, 0]],
+        [[0, 1, 0], [1, 0, 0], [0, 0, -1]],
+        [[0, -1, 0], [1, 0, 0], [0, 0, 1]],
+        [[0, 0, 1], [1, 0, 0], [0, 1, 0]],
+        [[0, 0, -1], [-1, 0, 0], [0, 1, 0]],
+    ], dtype=np.float64)                                        # (6, 3, 3)
+    corner_uv = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], dtype=np.float64)  # (4, 2)
+    n, tu, tv = frames[:, None, 0], frames[:, None, 1], frames[:, None, 2]    # (6, 1, 3)
+    s = 2.0 * corner_uv[None, :, :, None] - 1.0                 # (1, 4, 2, 1)
+    positions = h * (n + s[:, :, 0] * tu + s[:, :, 1] * tv)     # (6, 4, 3)
+    normals = np.broadcast_to(n, (6, 4, 3))
+    uvs = np.broadcast_to(corner_uv, (6, 4, 2))
+    base = 4 * np.arange(6)[:, None, None]
+    faces = base + np.array([[[0, 1, 2], [0, 2, 3]]])           # (6, 2, 3)
+    return Mesh(positions.reshape(-1, 3), faces.reshape(-1, 3),
+                normals.reshape(-1, 3), uvs.reshape(-1, 2), name="cube")
+
+
+def plane(width=2.0, depth=2.0, segments=1) -> Mesh:
+    """A rectangle in the xz plane (y = 0) facing +y: `width` along x, `depth`
+    along z, split into segments x segments quads (2 triangles each).
+
+    u runs along +x and v along -z, so seen from +y with -z up the image it
+    is upright. Vertices: (segments + 1)²; triangles: 2 segments².
+    """
+    w = _length("plane", "width", width)
+    d = _length("plane", "depth", depth)
+    n = _count("plane", "segments", segments, 1)
+    t = np.arange(n + 1) / n
+    u, v = np.meshgrid(t, t)                                    # rows: v, columns: u
+    u, v = u.ravel(), v.ravel()
+    positions = np.stack([(u - 0.5) * w, np.zeros_like(u), (0.5 - v) * d + 0.0], axis=1)
+    normals = np.tile([0.0, 1.0, 0.0], (len(u), 1))
+    return Mesh(positions, _grid_faces(n + 1, n + 1), normals, np.stack([u, v], 1),
+                name="plane")
+
+
+def cylinder(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
+    """A cylinder along y from -height/2 to +height/2.
+
+    The side has smooth radial normals, u the longitude (seam duplicated) and
+    v = 0 at the bottom to 1 at the top. With `caps`, each end is a flat
+    disc with its own vertices (normal ±y, planar UVs; see `_cap`).
+    """
+    r = _length("cylinder", "radius", radius)
+    h = _length("cylinder", "height", height)
+    ns = _count("cylinder", "slices", slices, 3)
+    u, sx, sz = _longitude(ns)
+    y = np.array([-0.5 * h, 0.5 * h])
+    cols = ns + 1
+    side_n = np.stack([np.tile(sx, 2), np.zeros(2 * cols), np.tile(sz, 2)], axis=1)
+    side_p = side_n * r + np.repeat(y, cols)[:, None] * [0.0, 1.0, 0.0]
+    side_uv = np.stack([np.tile(u, 2), np.repeat([0.0, 1.0], cols)], axis=1)
+    parts = [(side_p, side_n, side_uv, _grid_faces(2, cols))]
+    if caps:
+        parts.append(_cap(sx, sz, y[1], r, True, offset=2 * cols))
+        parts.append(_cap(sx, sz, y[0], r, False, offset=2 * cols + ns + 1))
+    return _assemble(parts, "cylinder")
+
+
+def cone(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
+    """A cone along y: base disc of `radius` at y = -height/2, apex at +height/2.
+
+    Side normals are the true slanted normals (height r̂ + radius ŷ, normalised).
+    The apex is duplicated per slice (u at the slice's middle, v = 1, the
+    slanted normal at the slice's middle angle); the base ring has v = 0.
+    With `caps`, the base is a flat disc facing -y with its own vertices.
+    """
+    r = _length("cone", "radius", radius)
+    h = _length("cone", "height", height)
+    ns = _count("cone", "slices", slices, 3)
+    u, sx, sz = _longitude(ns)
+    slant = math.hypot(h, r)
+    base_p = np.stack([r * sx, np.full(ns + 1, -0.5 * h), r * sz], axis=1)
+    base_n = np.stack([h * sx, np.full(ns + 1, r), h * sz], axis=1) / slant
+    base_uv = np.stack([u, np.zeros(ns + 1)], axis=1)
+    mid = (np.arange(ns) + 0.5) / ns
+    mid_theta = 2.0 * np.pi * mid
+    apex_p = np.tile([0.0, 0.5 * h, 0.0], (ns, 1))
+    apex_n = np.stack([-h * np.sin(mid_theta), np.full(ns, r), -h * np.cos(mid_theta)],
+                      axis=1) / slant
+    apex_uv = np.stack([mid, np.ones(ns)], axis=1)
+    j = np.arange(ns)
+    side_faces = np.stack([j, j + 1, ns + 1 + j], axis=1)
+    parts = [(np.concatenate([base_p, apex_p]), np.concatenate([base_n, apex_n]),
+              np.concatenate([base_uv, apex_uv]), side_faces)]
+    if caps:
+        parts.append(_cap(sx, sz, -0.5 * h, r, False, offset=2 * ns + 1))
+    return _assemble(parts, "cone")
+
+
+def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments=24) -> Mesh:
+    """A ring torus around the y axis: tube centre at distance `major_radius`
+    from the axis, tube radius `minor_radius` (0 < minor < major).
+
+    u is the longitude around y (seam at -z), v goes around the tube:
+    v = 0 (and 1, the duplicated seam) on the inner equator, 0.25 underneath,
+    0.5 on the outer equator, 0.75 on top. Normals are exact.
+    Vertices: (major_segments + 1)(minor_segments + 1).
+    """
+    R = _length("torus", "major_radius", major_radius)
+    r = _length("torus", "minor_radius", minor_radius)
+    if r >= R:
+        raise LuxelError(
+            f"torus: minor_radius must be < major_radius, got {minor_radius!r} >= {major_radius!r}"
+        )
+    nu = _count("torus", "major_segments", major_segments, 3)
+    nv = _count("torus", "minor_segments", minor_segments, 3)
+    u, sx, sz = _longitude(nu)
+    v = np.arange(nv + 1) / nv
+    phi = 2.0 * np.pi * v - np.pi
+    cos_phi, sin_phi = np.cos(phi), np.sin(phi) + 0.0
+    cos_phi[-1], sin_phi[-1] = cos_phi[0], sin_phi[0]
+    c, s = cos_phi[:, None], sin_phi[:, None]                    # rows: v
+    normals = np.stack(np.broadcast_arrays(c * sx, s, c * sz), axis=-1).reshape(-1, 3)
+    ring = (R + r * c)                                          # distance from the y axis
+    positions = np.stack(np.broadcast_arrays(ring * sx, r * s, ring * sz),
+                         axis=-1).reshape(-1, 3)
+    uvs = np.stack(np.meshgrid(u, v), axis=-1).reshape(-1, 2)
+    return Mesh(positions, _grid_faces(nv + 1, nu + 1), normals, uvs, name="torus")

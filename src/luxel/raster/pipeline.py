@@ -1,0 +1,154 @@
+"""The rasterization pipeline, its stages in order (SPEC §1, §4):
+
+    vertex → clip → viewport → rasterize → resolve → shade
+
+Each stage is one function here; the per-triangle and per-pixel work is in Numba
+kernels (clip.py, rasterize.py, shade.py). The boundary is the fragment buffer: the
+rasterizer says which face each pixel sees, at what depth, with which barycentrics;
+shading modes are functions over that buffer and never see a triangle's screen
+position.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit, prange
+
+from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
+from . import clip as clipping
+from .rasterize import SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
+from .shade import FLAT, GOURAUD, flat_colours, gouraud_colours, mark_visible, shade_fragments
+
+SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
+
+# Window coordinates stay within ±GUARD_PIXELS so 8-bit sub-pixel edge products fit in int64.
+GUARD_PIXELS = 1 << 15
+
+
+@dataclass
+class Fragments:
+    """The rasterizer's output, one entry per pixel (row 0 at the top).
+
+    face: int32 (H, W), the scene face seen, −1 for none; depth: float32 (H, W), window
+    z in [0, 1], 1.0 for none; bary: float32 (H, W, 3), perspective-correct
+    barycentrics in that face; coverage: int32 (H, W), triangles covering the pixel
+    before the depth test.
+    """
+
+    face: np.ndarray
+    depth: np.ndarray
+    bary: np.ndarray
+    coverage: np.ndarray
+
+
+def vertex_stage(positions, view_projection):
+    """World positions (V, 3) → clip coordinates (V, 4): clip = P · V · p."""
+    return np.ascontiguousarray(positions @ view_projection[:, :3].T + view_projection[:, 3])
+
+
+def clip_stage(clip, faces, width, height):
+    """Cut faces that cross the near/far planes or the guard band (clip.py).
+
+    Returns (vertices (N, 4), triangles (T, 3), skip (T,), corner_bary (K, 3),
+    source (C,)): the original faces first (those not wholly inside are skipped), then
+    the clipped pieces, whose vertices follow the original ones.
+    """
+    guard = max(1.0, GUARD_PIXELS / max(width, height) - 1.0)
+    status = clipping.classify_triangles(clip, faces, guard)
+    skip = status != clipping.INSIDE
+    if not skip.any():
+        return clip, faces, skip, np.zeros((0, 3)), np.zeros(0, np.int32)
+    new_vertices, corner_bary, pieces, source = clipping.clip_triangles(clip, faces, status, guard)
+    vertices = np.concatenate([clip, new_vertices])
+    triangles = np.concatenate([faces, pieces + np.int32(len(clip))])
+    skip = np.concatenate([skip, np.zeros(len(pieces), np.bool_)])
+    return vertices, triangles, skip, corner_bary, source
+
+
+def viewport_stage(clip, width, height):
+    """Clip (N, 4) → window (N, 4): x_w, y_w (y up), z_w in [0, 1], 1/w (SPEC §1);
+    and x_w, y_w snapped to 1/SUBPIXEL of a pixel as int64 (N, 2)."""
+    w = clip[:, 3]
+    inv_w = np.divide(1.0, w, out=np.zeros_like(w), where=w != 0)
+    window = np.empty_like(clip)
+    window[:, 0] = (clip[:, 0] * inv_w + 1.0) * (width / 2.0)
+    window[:, 1] = (clip[:, 1] * inv_w + 1.0) * (height / 2.0)
+    window[:, 2] = (clip[:, 2] * inv_w + 1.0) * 0.5
+    window[:, 3] = inv_w
+    fixed = np.rint(np.clip(window[:, :2], -2.0 * GUARD_PIXELS, 2.0 * GUARD_PIXELS) * SUBPIXEL)
+    return window, fixed.astype(np.int64)
+
+
+def rasterize(window, fixed, triangles, skip, width, height, cull_backfaces):
+    """Coverage, depth test and barycentrics of every triangle → (tri, depth, bary, coverage),
+    with ``tri`` indexing ``triangles``."""
+    order, box = setup_triangles(fixed, triangles, skip, width, height, cull_backfaces)
+    tiles_x = (width + TILE - 1) // TILE
+    tiles_y = (height + TILE - 1) // TILE
+    start, items = bin_triangles(order, box, tiles_x, tiles_y)
+    tri = np.full((height, width), -1, np.int32)
+    depth = np.ones((height, width), np.float32)
+    bary = np.zeros((height, width, 3), np.float32)
+    coverage = np.zeros((height, width), np.int32)
+    rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
+                    tri, depth, bary, coverage)
+    return tri, depth, bary, coverage
+
+
+@njit(cache=True, parallel=True)
+def _resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source):
+    """Map clipped pieces back to their faces: face id, and barycentrics in the face
+    (Σ over the piece's corners of its barycentric × that corner's barycentrics in the face)."""
+    H, W = tri.shape
+    for r in prange(H):
+        for c in range(W):
+            t = tri[r, c]
+            if t < n_faces:
+                continue
+            b0, b1, b2 = bary[r, c, 0], bary[r, c, 1], bary[r, c, 2]
+            i = triangles[t, 0] - n_vertices
+            j = triangles[t, 1] - n_vertices
+            k = triangles[t, 2] - n_vertices
+            for m in range(3):
+                bary[r, c, m] = b0 * corner_bary[i, m] + b1 * corner_bary[j, m] + b2 * corner_bary[k, m]
+            tri[r, c] = source[t - n_faces]
+
+
+def resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source):
+    """Raster triangle ids → scene face ids, barycentrics → barycentrics in the face (in place)."""
+    if len(source):
+        _resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source)
+    return tri, bary
+
+
+def shade(mode, fragments, draw, camera, specular_model, background):
+    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
+    args = (draw.faces, draw.positions, draw.face_material, draw.materials, draw.lights,
+            draw.ambient, camera, specular_model)
+    none = np.zeros((1, 3))
+    face_colour = vertex_colour = none
+    if mode in (FLAT, GOURAUD):
+        visible = mark_visible(fragments.face, len(draw.faces))
+        if mode == FLAT:
+            face_colour = flat_colours(visible, *args)
+        else:
+            vertex_colour = gouraud_colours(visible, draw.faces, draw.positions, draw.normals,
+                                            *args[2:])
+    return shade_fragments(mode, fragments.face, fragments.bary, draw.faces, draw.positions,
+                           draw.normals, draw.face_material, draw.materials, draw.lights,
+                           draw.ambient, camera, specular_model, face_colour, vertex_colour,
+                           background)
+
+
+def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background):
+    """The whole pipeline for one DrawList → (color, Fragments)."""
+    aspect = width / height
+    clip = vertex_stage(draw.positions, camera.projection_matrix(aspect) @ camera.view_matrix())
+    vertices, triangles, skip, corner_bary, source = clip_stage(clip, draw.faces, width, height)
+    window, fixed = viewport_stage(vertices, width, height)
+    tri, depth, bary, coverage = rasterize(window, fixed, triangles, skip, width, height,
+                                           cull_backfaces)
+    face, bary = resolve(tri, bary, len(draw.faces), triangles, len(clip), corner_bary, source)
+    fragments = Fragments(face, depth, bary, coverage)
+    color = shade(mode, fragments, draw, camera.pack(), specular_model, background)
+    return color, fragments

@@ -1,0 +1,212 @@
+"""The rasterizer: triangles in window space → a fragment buffer (SPEC §1).
+
+Three named steps, each a Numba kernel:
+
+1. ``setup_triangles`` — per triangle: the signed area of its snapped window vertices
+   (zero: skip; negative: back-facing, culled or turned counter-clockwise) and its
+   pixel bounding box, scissored to the viewport.
+2. ``bin_triangles`` — each triangle is listed, in submission order, in every
+   TILE x TILE screen tile its box touches.
+3. ``rasterize_tiles`` — tiles in parallel; in each, its triangles in order: exact
+   integer edge tests at pixel centres with the left/bottom fill rule, the z-buffer
+   test (GL_LESS), and, for the fragment that wins, its triangle and its
+   perspective-correct barycentrics.
+
+Coverage uses window x, y snapped to 1/256 pixel (8 sub-pixel bits, as Mesa's
+llvmpipe); depth and barycentrics are interpolated from the unsnapped values.
+Window y points up: pixel row j (from the bottom) is image row H − 1 − j.
+
+Perspective-correct interpolation: screen-space barycentrics λi (areas of the
+sub-triangles in the window) are not the surface's barycentrics, because the divide
+by w bends straight lines of constant parameter. An attribute a with value ai at the
+vertices interpolates correctly as (Σ λi ai / wi) / (Σ λi / wi); so the surface's
+barycentrics are bi = (λi / wi) / Σj (λj / wj). Depth z_w is affine in the window,
+so it uses λi directly.
+"""
+
+import numpy as np
+from numba import njit, prange
+
+SUBPIXEL_BITS = 8
+SUBPIXEL = 1 << SUBPIXEL_BITS
+TILE = 64
+
+SKIP = 0
+AS_IS = 1
+SWAPPED = 2  # back face drawn with culling off: vertices 1 and 2 swapped to run counter-clockwise
+
+
+@njit(cache=True, parallel=True)
+def setup_triangles(fixed, tris, skip, width, height, cull):
+    """Orientation and scissored pixel box of every triangle.
+
+    fixed: int64 (N, 2) snapped window x, y in 1/SUBPIXEL pixels; tris: int32 (T, 3);
+    skip: bool (T,) triangles handled elsewhere (clipped) or not at all.
+    Returns (order int8 (T,) SKIP | AS_IS | SWAPPED, box int32 (T, 4) x0, y0, x1, y1
+    inclusive, in pixels with y up).
+    """
+    n = tris.shape[0]
+    order = np.zeros(n, np.int8)
+    box = np.zeros((n, 4), np.int32)
+    half = SUBPIXEL // 2
+    for t in prange(n):
+        if skip[t]:
+            continue
+        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+        ax, ay = fixed[a, 0], fixed[a, 1]
+        bx, by = fixed[b, 0], fixed[b, 1]
+        cx, cy = fixed[c, 0], fixed[c, 1]
+        area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+        if area == 0:
+            continue  # zero-area triangles draw nothing
+        if area < 0 and cull:
+            continue
+        # Pixel x is covered only if its centre x*S + S/2 lies in [min, max].
+        x0 = max(0, -((half - min(ax, bx, cx)) // SUBPIXEL))  # ceil((min - S/2) / S)
+        x1 = min(width - 1, (max(ax, bx, cx) - half) // SUBPIXEL)
+        y0 = max(0, -((half - min(ay, by, cy)) // SUBPIXEL))
+        y1 = min(height - 1, (max(ay, by, cy) - half) // SUBPIXEL)
+        if x0 > x1 or y0 > y1:
+            continue
+        order[t] = AS_IS if area > 0 else SWAPPED
+        box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
+    return order, box
+
+
+@njit(cache=True)
+def bin_triangles(order, box, tiles_x, tiles_y):
+    """List each drawn triangle in every tile its box overlaps, keeping submission order.
+
+    Returns (start int64 (tiles + 1,), items int32): tile k's triangles are
+    items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx.
+    """
+    n_tiles = tiles_x * tiles_y
+    count = np.zeros(n_tiles + 1, np.int64)
+    for t in range(order.shape[0]):
+        if order[t] == SKIP:
+            continue
+        for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+            for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+                count[ty * tiles_x + tx + 1] += 1
+    start = np.cumsum(count)
+    fill = start[:-1].copy()
+    items = np.empty(start[-1], np.int32)
+    for t in range(order.shape[0]):
+        if order[t] == SKIP:
+            continue
+        for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+            for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+                k = ty * tiles_x + tx
+                items[fill[k]] = t
+                fill[k] += 1
+    return start, items
+
+
+@njit(cache=True, inline="always")
+def _edge_bias(dx, dy):
+    """0 when a centre exactly on this edge is inside (a left or bottom edge, y up), else −1.
+
+    For a counter-clockwise triangle, left edges run downwards and bottom edges run
+    in +x; adding the bias to the integer edge value turns E >= 0 into the fill rule.
+    """
+    if dy < 0 or (dy == 0 and dx > 0):
+        return 0
+    return -1
+
+
+@njit(cache=True)
+def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
+                        tri_id, depth, bary, coverage):
+    """Draw triangle ``t`` (corners ``tri``) into the pixels [bx0, bx1] x [by0, by1] (y up)."""
+    i0 = tri[0]
+    i1 = tri[2] if flip else tri[1]
+    i2 = tri[1] if flip else tri[2]
+    X0, Y0 = fixed[i0, 0], fixed[i0, 1]
+    X1, Y1 = fixed[i1, 0], fixed[i1, 1]
+    X2, Y2 = fixed[i2, 0], fixed[i2, 1]
+    # Integer edge functions E_k(p) for the edge opposite vertex k, positive inside.
+    # E(p) = (bx − ax)(py − ay) − (by − ay)(px − ax) for the edge a → b.
+    px = np.int64(bx0) * SUBPIXEL + SUBPIXEL // 2
+    py = np.int64(by0) * SUBPIXEL + SUBPIXEL // 2
+    e0_row = (X2 - X1) * (py - Y1) - (Y2 - Y1) * (px - X1) + _edge_bias(X2 - X1, Y2 - Y1)
+    e1_row = (X0 - X2) * (py - Y2) - (Y0 - Y2) * (px - X2) + _edge_bias(X0 - X2, Y0 - Y2)
+    e2_row = (X1 - X0) * (py - Y0) - (Y1 - Y0) * (px - X0) + _edge_bias(X1 - X0, Y1 - Y0)
+    e0_dx, e0_dy = -(Y2 - Y1) * SUBPIXEL, (X2 - X1) * SUBPIXEL
+    e1_dx, e1_dy = -(Y0 - Y2) * SUBPIXEL, (X0 - X2) * SUBPIXEL
+    e2_dx, e2_dy = -(Y1 - Y0) * SUBPIXEL, (X1 - X0) * SUBPIXEL
+
+    # Screen-space barycentrics from the unsnapped window positions (plane equations
+    # l_k = a_k x + b_k y + c_k); fall back to the snapped ones for slivers whose
+    # unsnapped area has collapsed or flipped.
+    x0, y0 = window[i0, 0], window[i0, 1]
+    x1, y1 = window[i1, 0], window[i1, 1]
+    x2, y2 = window[i2, 0], window[i2, 1]
+    area = (x1 - x0) * (y2 - y0) - (y1 - y0) * (x2 - x0)
+    snapped_area = float((X1 - X0) * (Y2 - Y0) - (Y1 - Y0) * (X2 - X0)) / (SUBPIXEL * SUBPIXEL)
+    if not area > 1e-3 * snapped_area:
+        x0, y0 = X0 / SUBPIXEL, Y0 / SUBPIXEL
+        x1, y1 = X1 / SUBPIXEL, Y1 / SUBPIXEL
+        x2, y2 = X2 / SUBPIXEL, Y2 / SUBPIXEL
+        area = snapped_area
+    inv = 1.0 / area
+    a0, b0 = -(y2 - y1) * inv, (x2 - x1) * inv
+    a1, b1 = -(y0 - y2) * inv, (x0 - x2) * inv
+    c0 = ((x2 - x1) * (-y1) - (y2 - y1) * (-x1)) * inv
+    c1 = ((x0 - x2) * (-y2) - (y0 - y2) * (-x2)) * inv
+    z0, z1, z2 = window[i0, 2], window[i1, 2], window[i2, 2]
+    q0, q1, q2 = window[i0, 3], window[i1, 3], window[i2, 3]  # 1/w
+
+    for j in range(by0, by1 + 1):
+        e0, e1, e2 = e0_row, e1_row, e2_row
+        row = height - 1 - j
+        yc = j + 0.5
+        for i in range(bx0, bx1 + 1):
+            if (e0 | e1 | e2) >= 0:  # all three non-negative: covered
+                coverage[row, i] += 1
+                xc = i + 0.5
+                l0 = a0 * xc + b0 * yc + c0
+                l1 = a1 * xc + b1 * yc + c1
+                l2 = 1.0 - l0 - l1
+                z = np.float32(l0 * z0 + l1 * z1 + l2 * z2)
+                if z < depth[row, i]:
+                    depth[row, i] = z
+                    tri_id[row, i] = t
+                    p0, p1, p2 = l0 * q0, l1 * q1, l2 * q2
+                    s = 1.0 / (p0 + p1 + p2)
+                    bary[row, i, 0] = p0 * s
+                    # Back to the triangle's own corner order.
+                    if flip:
+                        bary[row, i, 1] = p2 * s
+                        bary[row, i, 2] = p1 * s
+                    else:
+                        bary[row, i, 1] = p1 * s
+                        bary[row, i, 2] = p2 * s
+            e0 += e0_dx
+            e1 += e1_dx
+            e2 += e2_dx
+        e0_row += e0_dy
+        e1_row += e1_dy
+        e2_row += e2_dy
+
+
+@njit(cache=True, parallel=True)
+def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, width, height,
+                    tri_id, depth, bary, coverage):
+    """Tiles in parallel (each owns its pixels, so no two threads write one pixel).
+
+    tri_id int32 (H, W), depth float32 (H, W), bary float32 (H, W, 3) and coverage
+    int32 (H, W) (how many triangles covered the pixel, before the depth test) are
+    written in place.
+    """
+    n_tiles = start.shape[0] - 1
+    for k in prange(n_tiles):
+        tx0 = (k % tiles_x) * TILE
+        ty0 = (k // tiles_x) * TILE
+        tx1 = min(tx0 + TILE, width) - 1
+        ty1 = min(ty0 + TILE, height) - 1
+        for m in range(start[k], start[k + 1]):
+            t = items[m]
+            _rasterize_triangle(t, tris[t], order[t] == SWAPPED, fixed, window,
+                                max(box[t, 0], tx0), max(box[t, 1], ty0),
+                                min(box[t, 2], tx1), min(box[t, 3], ty1), height,
+                                tri_id, depth, bary, coverage)

@@ -1,0 +1,130 @@
+"""Light sources: point (with the notes' 1/(d + d0)), directional and spot (SPEC §3).
+
+Each light packs into one float row whose first entry is its type code, so the
+kernels take any mix of lights as one array. ``LIGHT_TYPES`` maps the names scene
+files use to the classes.
+"""
+
+import math
+
+import numpy as np
+
+from .. import _check
+from ..errors import LuxelError
+from ..shading import illumination as il
+
+
+class Light:
+    """Base class: ``intensity`` is Ip per RGB channel."""
+
+    kind = None
+
+    def pack(self):
+        row = np.zeros(il.LIGHT_SIZE)
+        row[il.LIGHT_TYPE] = self.kind
+        row[il.LIGHT_INTENSITY:il.LIGHT_INTENSITY + 3] = self.intensity
+        row[il.LIGHT_ATTENUATION:il.LIGHT_ATTENUATION + 3] = (1.0, 0.0, 0.0)
+        return row
+
+    def __eq__(self, other):
+        return type(self) is type(other) and np.array_equal(self.pack(), other.pack())
+
+    def __hash__(self):
+        return hash(self.pack().tobytes())
+
+
+def _attenuation(owner, d0, attenuation):
+    """(kc, kl, kq) from either the notes' d0 or OpenGL's general triple."""
+    if attenuation is None:
+        return np.array([_check.number(owner, "d0", d0, low=0.0, low_open=True), 1.0, 0.0])
+    k = _check.vector(owner, "attenuation", attenuation)
+    if np.any(k < 0) or k[0] <= 0:
+        raise LuxelError(f"{owner}: attenuation (kc, kl, kq) needs kc > 0 and kl, kq >= 0, "
+                         f"got {tuple(attenuation)}")
+    return k
+
+
+class PointLight(Light):
+    """A point light at ``position``; Ip falls off as 1/(d + d0), eq. (22)(25).
+
+    ``attenuation=(kc, kl, kq)`` gives OpenGL's 1/(kc + kl d + kq d²) instead
+    (the notes' model is kc = d0, kl = 1, kq = 0).
+    """
+
+    kind = il.POINT
+
+    def __init__(self, position=(0.0, 0.0, 0.0), intensity=(1.0, 1.0, 1.0), d0=1.0, attenuation=None):
+        self.position = _check.vector("PointLight", "position", position)
+        self.intensity = _check.colour("PointLight", "intensity", intensity)
+        self.attenuation = _attenuation("PointLight", d0, attenuation)
+
+    @property
+    def d0(self):
+        return self.attenuation[0]
+
+    def pack(self):
+        row = super().pack()
+        row[il.LIGHT_POSITION:il.LIGHT_POSITION + 3] = self.position
+        row[il.LIGHT_ATTENUATION:il.LIGHT_ATTENUATION + 3] = self.attenuation
+        return row
+
+    def __repr__(self):
+        return (f"PointLight(position={tuple(self.position)}, intensity={tuple(self.intensity)}, "
+                f"attenuation={tuple(self.attenuation)})")
+
+
+class DirectionalLight(Light):
+    """A light at infinity shining along ``direction``; no attenuation."""
+
+    kind = il.DIRECTIONAL
+
+    def __init__(self, direction=(0.0, -1.0, 0.0), intensity=(1.0, 1.0, 1.0)):
+        self.direction = _check.unit("DirectionalLight", "direction", direction)
+        self.intensity = _check.colour("DirectionalLight", "intensity", intensity)
+
+    def pack(self):
+        row = super().pack()
+        row[il.LIGHT_DIRECTION:il.LIGHT_DIRECTION + 3] = self.direction
+        return row
+
+    def __repr__(self):
+        return f"DirectionalLight(direction={tuple(self.direction)}, intensity={tuple(self.intensity)})"
+
+
+class SpotLight(PointLight):
+    """A point light limited to a cone, as OpenGL's spot: Ip · (cos φ)^exponent inside the cut-off.
+
+    ``cutoff`` is the cone's half angle in radians (0, π/2]; φ is the angle between
+    the spot ``direction`` and the ray from the light to the point.
+    """
+
+    kind = il.SPOT
+
+    def __init__(self, position=(0.0, 0.0, 0.0), direction=(0.0, -1.0, 0.0), intensity=(1.0, 1.0, 1.0),
+                 cutoff=math.radians(30.0), exponent=0.0, d0=1.0, attenuation=None):
+        super().__init__(position, intensity, d0, attenuation)
+        self.direction = _check.unit("SpotLight", "direction", direction)
+        self.cutoff = _check.number("SpotLight", "cutoff", cutoff, low=0.0, high=math.pi / 2,
+                                    low_open=True)
+        self.exponent = _check.number("SpotLight", "exponent", exponent, low=0.0, high=128.0)
+
+    def pack(self):
+        row = super().pack()
+        row[il.LIGHT_DIRECTION:il.LIGHT_DIRECTION + 3] = self.direction
+        row[il.LIGHT_SPOT_COS] = math.cos(self.cutoff)
+        row[il.LIGHT_SPOT_EXPONENT] = self.exponent
+        return row
+
+    def __repr__(self):
+        return (f"SpotLight(position={tuple(self.position)}, direction={tuple(self.direction)}, "
+                f"intensity={tuple(self.intensity)}, cutoff={self.cutoff:g}, exponent={self.exponent:g})")
+
+
+LIGHT_TYPES = {"point": PointLight, "directional": DirectionalLight, "spot": SpotLight}
+
+
+def pack_lights(lights):
+    """float64[n_lights, LIGHT_SIZE] for the kernels (shape (0, LIGHT_SIZE) with no lights)."""
+    if not lights:
+        return np.zeros((0, il.LIGHT_SIZE))
+    return np.stack([light.pack() for light in lights])

@@ -1,0 +1,138 @@
+"""The scene graph: nodes with transforms, meshes and materials, and the lights.
+
+``Scene.flatten`` walks the graph with a matrix stack (push on the way down, pop on
+the way up) and returns one world-space ``DrawList`` — the input of both renderers.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import _check
+from .. import transforms as T
+from ..errors import LuxelError
+from ..geometry import Mesh
+from .lights import Light, pack_lights
+from .materials import DEFAULT_MATERIAL, Material
+
+
+def _matrix(owner, transform):
+    if transform is None:
+        return np.eye(4)
+    M = np.asarray(transform, dtype=np.float64)
+    if M.shape != (4, 4):
+        raise LuxelError(f"{owner}: transform must be a 4x4 matrix, got shape {M.shape}")
+    if not np.all(np.isfinite(M)):
+        raise LuxelError(f"{owner}: transform must be finite")
+    return M
+
+
+class Node:
+    """A scene-graph node: a local ``transform`` (4x4, applied to the node and its children),
+    an optional ``mesh`` and ``material`` (``None``: inherit the parent's), and children."""
+
+    def __init__(self, mesh=None, material=None, transform=None, name=None):
+        if mesh is not None and not isinstance(mesh, Mesh):
+            raise LuxelError(f"Node: mesh must be a luxel Mesh, got {type(mesh).__name__}")
+        if material is not None and not isinstance(material, Material):
+            raise LuxelError(f"Node: material must be a luxel Material, got {type(material).__name__}")
+        self.mesh = mesh
+        self.material = material
+        self.transform = _matrix("Node", transform)
+        self.name = name
+        self.children = []
+
+    def add(self, mesh=None, material=None, transform=None, name=None):
+        """Attach and return a child node; its transform is relative to this node."""
+        child = Node(mesh, material, transform, name)
+        self.children.append(child)
+        return child
+
+    def walk(self, stack=None, material=DEFAULT_MATERIAL):
+        """Yield ``(node, world_matrix, material)`` for this node and its descendants, depth first."""
+        stack = stack if stack is not None else T.MatrixStack()
+        with stack.pushed():
+            stack.mult(self.transform)
+            material = self.material or material
+            yield self, stack.top, material
+            for child in self.children:
+                yield from child.walk(stack, material)
+
+    def __repr__(self):
+        what = self.name or (self.mesh.name if self.mesh is not None else None) or "group"
+        return f"Node({what!r}, {len(self.children)} children)"
+
+
+@dataclass
+class DrawList:
+    """The scene in world space, all meshes concatenated — what a renderer consumes.
+
+    positions, normals: float64 (V, 3); uvs: float64 (V, 2) (zeros where a mesh has none);
+    faces: int32 (F, 3) into the vertex arrays; face_material: int32 (F,) into
+    materials, float64 (M, MATERIAL_SIZE); lights: float64 (L, LIGHT_SIZE); ambient: (3,).
+    """
+
+    positions: np.ndarray
+    normals: np.ndarray
+    uvs: np.ndarray
+    faces: np.ndarray
+    face_material: np.ndarray
+    materials: np.ndarray
+    lights: np.ndarray
+    ambient: np.ndarray
+
+
+class Scene:
+    """Meshes placed by a scene graph, lit by lights, over an ambient intensity Ia (eq. 20)."""
+
+    def __init__(self, ambient=(0.2, 0.2, 0.2), background=(0.0, 0.0, 0.0)):
+        self.ambient = _check.colour("Scene", "ambient", ambient)
+        self.background = _check.colour("Scene", "background", background)
+        self.root = Node(name="root")
+        self.lights = []
+
+    def add(self, mesh=None, material=None, transform=None, name=None):
+        """Add a top-level node (``Node.add`` nests); returns it."""
+        return self.root.add(mesh, material, transform, name)
+
+    def add_light(self, light):
+        """Add a light (world space); returns it."""
+        if not isinstance(light, Light):
+            raise LuxelError(f"Scene.add_light: expected a PointLight, DirectionalLight or SpotLight, "
+                             f"got {type(light).__name__}")
+        self.lights.append(light)
+        return light
+
+    def nodes(self):
+        """``(node, world_matrix, material)`` for every node that has a mesh."""
+        return [(n, M, m) for n, M, m in self.root.walk() if n.mesh is not None]
+
+    def flatten(self):
+        """One world-space DrawList of every mesh in the graph."""
+        materials, material_index = [], {}
+        positions, normals, uvs, faces, face_material = [], [], [], [], []
+        base = 0
+        for node, M, material in self.nodes():
+            mesh = node.mesh
+            key = id(material)
+            if key not in material_index:
+                material_index[key] = len(materials)
+                materials.append(material.pack())
+            positions.append(T.apply(M, mesh.positions))
+            n = mesh.normals @ T.normal_matrix(M).T
+            n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+            normals.append(n)
+            uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
+            faces.append(mesh.faces + base)
+            face_material.append(np.full(len(mesh.faces), material_index[key], np.int32))
+            base += mesh.vertex_count
+        if not positions:
+            return DrawList(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)),
+                            np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
+                            np.stack([DEFAULT_MATERIAL.pack()]), pack_lights(self.lights), self.ambient)
+        return DrawList(np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
+                        np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
+                        np.stack(materials), pack_lights(self.lights), self.ambient)
+
+    def __repr__(self):
+        return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
