@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit, prange
 
+from .. import transforms as T
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
@@ -70,10 +71,10 @@ def viewport_stage(clip, width, height):
     and x_w, y_w snapped to 1/SUBPIXEL of a pixel as int64 (N, 2)."""
     w = clip[:, 3]
     inv_w = np.divide(1.0, w, out=np.zeros_like(w), where=w != 0)
+    ndc = clip[:, :3] * inv_w[:, None]
+    M = T.viewport(width, height)
     window = np.empty_like(clip)
-    window[:, 0] = (clip[:, 0] * inv_w + 1.0) * (width / 2.0)
-    window[:, 1] = (clip[:, 1] * inv_w + 1.0) * (height / 2.0)
-    window[:, 2] = (clip[:, 2] * inv_w + 1.0) * 0.5
+    window[:, :3] = ndc @ M[:3, :3].T + M[:3, 3]
     window[:, 3] = inv_w
     fixed = np.rint(np.clip(window[:, :2], -2.0 * GUARD_PIXELS, 2.0 * GUARD_PIXELS) * SUBPIXEL)
     return window, fixed.astype(np.int64)

@@ -123,7 +123,9 @@ class Scene:
             n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
             normals.append(n)
             uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
-            faces.append(mesh.faces + base)
+            # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
+            corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
+            faces.append(corners + base)
             face_material.append(np.full(len(mesh.faces), material_index[key], np.int32))
             base += mesh.vertex_count
         if not positions:

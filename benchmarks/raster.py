@@ -1,0 +1,95 @@
+"""Rasterizer speed: ms per frame by mesh size, resolution and shading mode, and JIT cost.
+
+    python benchmarks/raster.py            # full table
+    python benchmarks/raster.py --quick    # fewer repetitions, 640x480 only
+
+Prints the median of several renders after a warm-up, per shading mode, for a
+~100k- and a ~1M-triangle mesh (UV spheres, so the numbers need no data files), and
+the first-call cost (import + first render) in a fresh process with a cold and with
+a warm Numba cache. Not a test: numbers depend on the machine.
+"""
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+
+import numpy as np
+
+import luxel as lx
+
+MODES = ("flat", "gouraud", "phong")
+
+
+def scene_with(mesh):
+    scene = lx.Scene(ambient=(0.1, 0.1, 0.1))
+    scene.add(mesh, lx.Material(diffuse=(0.8, 0.3, 0.2), specular=(1, 1, 1), shininess=40))
+    scene.add_light(lx.PointLight(position=(3, 4, 5), intensity=(6, 6, 6), d0=1.0))
+    return scene
+
+
+def time_render(scene, camera, width, height, mode, repeats):
+    lx.render(scene, camera, width, height, shading=mode)  # warm-up (and JIT)
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        lx.render(scene, camera, width, height, shading=mode)
+        times.append((time.perf_counter() - t) * 1000.0)
+    return statistics.median(times)
+
+
+FIRST_CALL = textwrap.dedent("""
+    import time
+    t = time.perf_counter()
+    import luxel as lx
+    scene = lx.Scene()
+    scene.add(lx.primitives.sphere(), lx.Material())
+    scene.add_light(lx.PointLight(position=(2, 2, 2)))
+    for mode in ("flat", "gouraud", "phong"):
+        lx.render(scene, lx.Camera(eye=(0, 0, 4)), 64, 64, shading=mode)
+    print(time.perf_counter() - t)
+""")
+
+
+def first_call_seconds(cache_dir):
+    env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
+    out = subprocess.run([sys.executable, "-c", FIRST_CALL], env=env, capture_output=True,
+                         text=True, check=True)
+    return float(out.stdout.strip().splitlines()[-1])
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="3 repetitions, 640x480 only")
+    args = parser.parse_args()
+    repeats = 3 if args.quick else 7
+    sizes = [(640, 480)] if args.quick else [(640, 480), (1920, 1080)]
+    meshes = {
+        "sphere 100k": lx.primitives.sphere(slices=317, stacks=158),
+        "sphere 1M": lx.primitives.sphere(slices=1000, stacks=500),
+    }
+    print(f"luxel {lx.__version__} | Python {platform.python_version()} | "
+          f"{platform.machine()} | {os.cpu_count()} cores | numba threads "
+          f"{__import__('numba').get_num_threads()}")
+    camera = lx.Camera(eye=(0, 0, 3.2), fovy=np.radians(45))
+    print(f"{'mesh':<14}{'triangles':>10}{'size':>11}" + "".join(f"{m + ' ms':>12}" for m in MODES))
+    for name, mesh in meshes.items():
+        scene = scene_with(mesh)
+        for width, height in sizes:
+            cells = [time_render(scene, camera, width, height, m, repeats) for m in MODES]
+            print(f"{name:<14}{mesh.triangle_count:>10,}{f'{width}x{height}':>11}"
+                  + "".join(f"{c:>12.1f}" for c in cells))
+    with tempfile.TemporaryDirectory() as cache:
+        cold = first_call_seconds(cache)
+        warm = first_call_seconds(cache)
+    print(f"first call (import + first render of each mode, fresh process): "
+          f"cold cache {cold:.1f} s, warm cache {warm:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
