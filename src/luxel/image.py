@@ -23,6 +23,12 @@ def to_uint8(color, srgb=False):
     return np.rint(c * 255.0).astype(np.uint8)
 
 
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def save_image(pixels, path):
     """Write a uint8 (H, W, 3) array atomically: a temporary file beside ``path``, then a rename,
     so a failure never leaves half an image. The format follows the file extension."""
@@ -40,6 +46,7 @@ def save_image(pixels, path):
                     path.suffix.lower(), path.suffix[1:].upper()))
             except (KeyError, ValueError) as exc:
                 raise LuxelError(f"{path}: cannot write this image format ({exc})") from None
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
