@@ -66,18 +66,27 @@ def clip_stage(clip, faces, width, height):
     return vertices, triangles, skip, corner_bary, source
 
 
-def viewport_stage(clip, width, height):
-    """Clip (N, 4) → window (N, 4): x_w, y_w (y up), z_w in [0, 1], 1/w (SPEC §1);
-    and x_w, y_w snapped to 1/SUBPIXEL of a pixel as int64 (N, 2)."""
-    w = clip[:, 3]
-    inv_w = np.divide(1.0, w, out=np.zeros_like(w), where=w != 0)
-    ndc = clip[:, :3] * inv_w[:, None]
-    M = T.viewport(width, height)
+@njit(cache=True, parallel=True)
+def _to_window(clip, viewport, limit):
     window = np.empty_like(clip)
-    window[:, :3] = ndc @ M[:3, :3].T + M[:3, 3]
-    window[:, 3] = inv_w
-    fixed = np.rint(np.clip(window[:, :2], -2.0 * GUARD_PIXELS, 2.0 * GUARD_PIXELS) * SUBPIXEL)
-    return window, fixed.astype(np.int64)
+    fixed = np.empty((clip.shape[0], 2), np.int64)
+    for v in prange(clip.shape[0]):
+        w = clip[v, 3]
+        inv_w = 1.0 / w if w != 0.0 else 0.0
+        for k in range(3):
+            ndc = clip[v, k] * inv_w
+            window[v, k] = viewport[k, k] * ndc + viewport[k, 3]
+        window[v, 3] = inv_w
+        for k in range(2):
+            fixed[v, k] = np.int64(np.rint(min(max(window[v, k], -limit), limit) * SUBPIXEL))
+    return window, fixed
+
+
+def viewport_stage(clip, width, height):
+    """Clip (N, 4) → window (N, 4): x_w, y_w (y up), z_w in [0, 1] by ``transforms.viewport``
+    after the divide by w, and 1/w (SPEC §1); plus x_w, y_w snapped to 1/SUBPIXEL of a pixel
+    as int64 (N, 2), the coordinates coverage is decided on."""
+    return _to_window(clip, T.viewport(width, height), 2.0 * GUARD_PIXELS)
 
 
 def rasterize(window, fixed, triangles, skip, width, height, cull_backfaces):

@@ -27,6 +27,27 @@ def _matrix(owner, transform):
     return M
 
 
+def _transform_points(M, points):
+    """Points (V, 3) by an affine 4x4 (scene-graph matrices are affine: no divide by w)."""
+    if M[3, 0] == M[3, 1] == M[3, 2] == 0.0 and M[3, 3] == 1.0:
+        return points @ M[:3, :3].T + M[:3, 3]
+    return T.apply(M, points)
+
+
+def _transform_normals(M, normals):
+    """Unit normals (V, 3) by the inverse transpose of M (SPEC §2), renormalised.
+
+    When M is a rotation times a uniform scale, every normal changes length by the same
+    factor, so one division replaces a norm per vertex.
+    """
+    N = T.normal_matrix(M)
+    n = normals @ N.T
+    gram = N.T @ N
+    if np.allclose(gram, gram[0, 0] * np.eye(3), rtol=0, atol=1e-12 * gram[0, 0]):
+        return n / np.sqrt(gram[0, 0])
+    return n / np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
+
+
 class Node:
     """A scene-graph node: a local ``transform`` (4x4, applied to the node and its children),
     an optional ``mesh`` and ``material`` (``None``: inherit the parent's), and children."""
@@ -118,10 +139,8 @@ class Scene:
             if key not in material_index:
                 material_index[key] = len(materials)
                 materials.append(material.pack())
-            positions.append(T.apply(M, mesh.positions))
-            n = mesh.normals @ T.normal_matrix(M).T
-            n /= np.maximum(np.linalg.norm(n, axis=1, keepdims=True), 1e-300)
-            normals.append(n)
+            positions.append(_transform_points(M, mesh.positions))
+            normals.append(_transform_normals(M, mesh.normals))
             uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
             # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
             corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
