@@ -9,6 +9,10 @@ A `Mesh` holds V vertices and F triangles:
 - ``uvs``        float64 (V, 2) texture coordinates (SPEC §5, v = 0 at the
   image's bottom row), or None.
 
+plus ``name`` (str or None) and ``source`` (a dict saying where the mesh came
+from, ``{"file": path}`` or ``{"primitive": ..., parameters}``, or None).
+``Mesh.load(path)`` reads a mesh file (see `luxel.geometry.io`).
+
 All arrays are C-contiguous copies of what was passed in. Zero-area
 (degenerate) faces are allowed; the renderer skips them.
 
@@ -89,18 +93,28 @@ class Mesh:
         normalised (FALLBACK_NORMAL where the sum vanishes).
     uvs : array_like (V, 2), optional
     name : str, optional
+    source : dict, optional
+        Where the mesh came from, for writing a scene back out: ``{"file":
+        path}`` for a loaded mesh (`Mesh.load`), ``{"primitive": "sphere",
+        "radius": 1.0, ...}`` (every parameter) for a primitive, None (the
+        default) for a mesh built from arrays. Stored as a shallow copy.
 
     Raises LuxelError (one line naming the argument and the problem) for bad
     shapes, non-integer or out-of-range faces, NaN/inf values, wrong row
     counts, empty positions, and zero-length supplied normals.
     """
 
-    def __init__(self, positions, faces, normals=None, uvs=None, name=None):
+    def __init__(self, positions, faces, normals=None, uvs=None, name=None, source=None):
+        if source is not None and not isinstance(source, dict):
+            raise LuxelError(
+                f"Mesh: source must be a dict or None, got {type(source).__name__}"
+            )
         if positions is None:
             raise LuxelError("Mesh: positions is empty; a mesh needs at least one vertex")
         self.positions = _float_array(positions, "positions", 3)
         self.faces = self._check_faces(faces, len(self.positions))
         self.name = None if name is None else str(name)
+        self.source = None if source is None else dict(source)
         V = self.vertex_count
 
         if normals is None:
@@ -158,13 +172,17 @@ class Mesh:
     def _area_weighted_normals(self) -> np.ndarray:
         """Sum of face cross products over incident faces, normalised. (V, 3)."""
         V = self.vertex_count
+        # np.bincount with weights, once per component: no Python loop per
+        # face, and several times faster than np.add.at (~0.3 s for the
+        # 871k-triangle Stanford dragon).
         cross = _face_cross(self.positions, self.faces)          # (F, 3)
-        idx = self.faces.ravel()                                  # (3F,)
-        w = np.repeat(cross, 3, axis=0)                           # (3F, 3), row per corner
+        idx = self.faces.ravel()                                  # (3F,), corner order
         total = np.stack(
-            [np.bincount(idx, weights=w[:, k], minlength=V) for k in range(3)], axis=1
+            [np.bincount(idx, weights=np.repeat(cross[:, k], 3), minlength=V)
+             for k in range(3)], axis=1
         )
-        scale = np.bincount(idx, weights=np.linalg.norm(w, axis=1), minlength=V)
+        length = np.sqrt(np.einsum("ij,ij->i", cross, cross))   # (F,)
+        scale = np.bincount(idx, weights=np.repeat(length, 3), minlength=V)
         return _normalize_rows(total, scale)
 
     # ----------------------------------------------------------------- queries
@@ -196,7 +214,9 @@ class Mesh:
         normals by the inverse transpose of its upper 3x3, renormalised.
 
         If M mirrors (det < 0) the winding of every face is reversed, so faces
-        stay counter-clockwise seen from outside. UVs and name are kept.
+        stay counter-clockwise seen from outside. UVs and name are kept;
+        `source` is None (the result is no longer what the file or primitive
+        describes).
         """
         try:
             M = np.array(M, dtype=np.float64)
@@ -219,6 +239,17 @@ class Mesh:
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
         return Mesh(positions, faces, normals, self.uvs, self.name)
+
+    @classmethod
+    def load(cls, path) -> "Mesh":
+        """Load a mesh file (.obj, .ply, .stl, .off, .gltf, .glb) as one Mesh.
+
+        See `luxel.geometry.io.load_mesh`, which this calls. Raises LuxelError
+        with a one-line message naming the path on any problem.
+        """
+        from luxel.geometry.io import load_mesh     # imports trimesh lazily
+
+        return load_mesh(path)
 
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""

@@ -3,7 +3,9 @@
 Every primitive is centred at the origin, has outward unit vertex normals,
 UVs in [0, 1]² (SPEC §5: v = 0 at the image's bottom row) and faces
 counter-clockwise seen from outside, so (b - a) x (c - a) points outward.
-No primitive contains a zero-area face.
+No primitive contains a zero-area face. Each mesh's ``source`` is
+``{"primitive": <function name>, <every parameter>: <its validated value>}``
+(defaults filled in), so a scene can be written back out.
 
 Round shapes share one longitude convention (y is the axis): u runs around
 the y axis, counter-clockwise seen from +y (the right-hand rule about +y,
@@ -100,11 +102,11 @@ def _cap(sx, sz, y: float, radius: float, up: bool, offset: int):
     return positions, normals, uvs, faces
 
 
-def _assemble(parts, name: str) -> Mesh:
+def _assemble(parts, name: str, source: dict) -> Mesh:
     """One Mesh from [(positions, normals, uvs, faces), ...] with faces already
     offset into the concatenated vertex arrays."""
     positions, normals, uvs, faces = (np.concatenate(x) for x in zip(*parts))
-    return Mesh(positions, faces, normals, uvs, name=name)
+    return Mesh(positions, faces, normals, uvs, name=name, source=source)
 
 
 # ----------------------------------------------------------------- primitives
@@ -147,7 +149,8 @@ def sphere(radius=1.0, slices=32, stacks=16) -> Mesh:
     body_faces = _grid_faces(nt - 1, cols, offset=first_ring)
     north_faces = np.stack([last_ring + j, last_ring + j + 1, north + j], axis=1)
     faces = np.concatenate([south_faces, body_faces, north_faces])
-    return Mesh(r * normals, faces, normals, uvs, name="sphere")
+    return Mesh(r * normals, faces, normals, uvs, name="sphere",
+                source={"primitive": "sphere", "radius": r, "slices": ns, "stacks": nt})
 
 
 def cube(size=2.0) -> Mesh:
@@ -157,7 +160,8 @@ def cube(size=2.0) -> Mesh:
     [0, 1]² upright seen from outside: the side faces with v up +y, the top
     with v towards -z, the bottom with v towards +z.
     """
-    h = 0.5 * _length("cube", "size", size)
+    edge = _length("cube", "size", size)
+    h = 0.5 * edge
     # (normal, u direction, v direction) per face, with u x v = normal.
     frames = np.array([
         [[1, 0, 0], [0, 0, -1], [0, 1, 0]],
@@ -176,7 +180,8 @@ def cube(size=2.0) -> Mesh:
     base = 4 * np.arange(6)[:, None, None]
     faces = base + np.array([[[0, 1, 2], [0, 2, 3]]])           # (6, 2, 3)
     return Mesh(positions.reshape(-1, 3), faces.reshape(-1, 3),
-                normals.reshape(-1, 3), uvs.reshape(-1, 2), name="cube")
+                normals.reshape(-1, 3), uvs.reshape(-1, 2), name="cube",
+                source={"primitive": "cube", "size": edge})
 
 
 def plane(width=2.0, depth=2.0, segments=1) -> Mesh:
@@ -195,7 +200,8 @@ def plane(width=2.0, depth=2.0, segments=1) -> Mesh:
     positions = np.stack([(u - 0.5) * w, np.zeros_like(u), (0.5 - v) * d + 0.0], axis=1)
     normals = np.tile([0.0, 1.0, 0.0], (len(u), 1))
     return Mesh(positions, _grid_faces(n + 1, n + 1), normals, np.stack([u, v], 1),
-                name="plane")
+                name="plane",
+                source={"primitive": "plane", "width": w, "depth": d, "segments": n})
 
 
 def cylinder(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
@@ -218,7 +224,8 @@ def cylinder(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
     if caps:
         parts.append(_cap(sx, sz, y[1], r, True, offset=2 * cols))
         parts.append(_cap(sx, sz, y[0], r, False, offset=2 * cols + ns + 1))
-    return _assemble(parts, "cylinder")
+    return _assemble(parts, "cylinder", {"primitive": "cylinder", "radius": r, "height": h,
+                                         "slices": ns, "caps": bool(caps)})
 
 
 def cone(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
@@ -249,7 +256,8 @@ def cone(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
               np.concatenate([base_uv, apex_uv]), side_faces)]
     if caps:
         parts.append(_cap(sx, sz, -0.5 * h, r, False, offset=2 * ns + 1))
-    return _assemble(parts, "cone")
+    return _assemble(parts, "cone", {"primitive": "cone", "radius": r, "height": h,
+                                     "slices": ns, "caps": bool(caps)})
 
 
 def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments=24) -> Mesh:
@@ -280,4 +288,6 @@ def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments
     positions = np.stack(np.broadcast_arrays(ring * sx, r * s, ring * sz),
                          axis=-1).reshape(-1, 3)
     uvs = np.stack(np.meshgrid(u, v), axis=-1).reshape(-1, 2)
-    return Mesh(positions, _grid_faces(nv + 1, nu + 1), normals, uvs, name="torus")
+    return Mesh(positions, _grid_faces(nv + 1, nu + 1), normals, uvs, name="torus",
+                source={"primitive": "torus", "major_radius": R, "minor_radius": r,
+                        "major_segments": nu, "minor_segments": nv})
