@@ -3,8 +3,9 @@
     python benchmarks/raster.py            # full table
     python benchmarks/raster.py --quick    # fewer repetitions, 640x480 only
 
-Prints the median of several renders after a warm-up, per shading mode, for a
-~100k- and a ~1M-triangle mesh (UV spheres, so the numbers need no data files), and
+Prints the median of several renders after a warm-up, per shading mode, for the
+Stanford bunny (69k triangles) and dragon (871k) from ../shared/data, and UV spheres
+of 100k and 1M triangles (which need no data files), and
 the first-call cost (import + first render) in a fresh process with a cold and with
 a warm Numba cache. Not a test: numbers depend on the machine.
 """
@@ -19,6 +20,8 @@ import tempfile
 import textwrap
 import time
 
+from pathlib import Path
+
 import numpy as np
 
 import luxel as lx
@@ -26,10 +29,22 @@ import luxel as lx
 MODES = ("flat", "gouraud", "phong")
 
 
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+
+
+def camera_for(mesh):
+    """A 45° camera that frames the mesh's bounding sphere, looking down −z."""
+    lo, hi = mesh.bounds
+    centre, radius = (lo + hi) / 2, np.linalg.norm(hi - lo) / 2
+    return lx.Camera(eye=centre + (0, 0, 2.4 * radius), target=centre, fovy=np.radians(45),
+                     near=0.1 * radius, far=10 * radius)
+
+
 def scene_with(mesh):
     scene = lx.Scene(ambient=(0.1, 0.1, 0.1))
     scene.add(mesh, lx.Material(diffuse=(0.8, 0.3, 0.2), specular=(1, 1, 1), shininess=40))
-    scene.add_light(lx.PointLight(position=(3, 4, 5), intensity=(6, 6, 6), d0=1.0))
+    lo, hi = mesh.bounds
+    scene.add_light(lx.PointLight(position=hi + (hi - lo), intensity=(6, 6, 6), d0=1.0))
     return scene
 
 
@@ -69,17 +84,20 @@ def main():
     args = parser.parse_args()
     repeats = 3 if args.quick else 7
     sizes = [(640, 480)] if args.quick else [(640, 480), (1920, 1080)]
-    meshes = {
-        "sphere 100k": lx.primitives.sphere(slices=317, stacks=158),
-        "sphere 1M": lx.primitives.sphere(slices=1000, stacks=500),
-    }
+    meshes = {}
+    for name, file in (("bunny", "bunny/bun_zipper.ply"), ("dragon", "dragon/dragon_vrip.ply")):
+        if (DATA / file).exists():
+            meshes[name] = lx.Mesh.load(DATA / file)
+        else:
+            print(f"({DATA / file} not found: {name} skipped)")
+    meshes["sphere 100k"] = lx.primitives.sphere(slices=317, stacks=158)
+    meshes["sphere 1M"] = lx.primitives.sphere(slices=1000, stacks=500)
     print(f"luxel {lx.__version__} | Python {platform.python_version()} | "
           f"{platform.machine()} | {os.cpu_count()} cores | numba threads "
           f"{__import__('numba').get_num_threads()}")
-    camera = lx.Camera(eye=(0, 0, 3.2), fovy=np.radians(45))
     print(f"{'mesh':<14}{'triangles':>10}{'size':>11}" + "".join(f"{m + ' ms':>12}" for m in MODES))
     for name, mesh in meshes.items():
-        scene = scene_with(mesh)
+        scene, camera = scene_with(mesh), camera_for(mesh)
         for width, height in sizes:
             cells = [time_render(scene, camera, width, height, m, repeats) for m in MODES]
             print(f"{name:<14}{mesh.triangle_count:>10,}{f'{width}x{height}':>11}"
