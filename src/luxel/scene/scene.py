@@ -104,13 +104,32 @@ class DrawList:
 
 
 class Scene:
-    """Meshes placed by a scene graph, lit by lights, over an ambient intensity Ia (eq. 20)."""
+    """Meshes placed by a scene graph, lit by lights, over an ambient intensity Ia (eq. 20).
+
+    ``cameras`` maps names to cameras (insertion-ordered; the first is the default one);
+    it starts empty. ``Scene.from_file`` / ``to_file`` read and write scene files
+    (YAML or JSON, see ``luxel.scene.files``).
+    """
 
     def __init__(self, ambient=(0.2, 0.2, 0.2), background=(0.0, 0.0, 0.0)):
         self.ambient = _check.colour("Scene", "ambient", ambient)
         self.background = _check.colour("Scene", "background", background)
         self.root = Node(name="root")
         self.lights = []
+        self.cameras = {}
+
+    @classmethod
+    def from_file(cls, path):
+        """Read a scene file (YAML or JSON; format in ``luxel.scene.files``). Any problem
+        raises LuxelError with one line ``file:line:column: path.in.document: what``."""
+        from . import files
+        return files.load_scene(path, cls)
+
+    def to_file(self, path):
+        """Write this scene to ``path`` (YAML, or JSON for a .json name), atomically, so
+        that ``Scene.from_file`` gives the same scene back."""
+        from . import files
+        files.save_scene(self, path)
 
     def add(self, mesh=None, material=None, transform=None, name=None):
         """Add a top-level node (``Node.add`` nests); returns it."""

@@ -1,0 +1,1193 @@
+"""Scene files: a whole `Scene` (cameras, lights, materials, meshes, graph) in YAML.
+
+JSON is valid YAML, so a ``.json`` file in the same structure is read as well, and
+`save_scene` writes JSON when the file name ends in ``.json``. Reading uses only
+PyYAML's safe machinery (no tag ever builds a Python object), and the whole document
+is validated (pydantic models, unknown keys refused) before anything is built.
+
+The format
+----------
+::
+
+    camera:                      # one camera, or `cameras:` a mapping name -> camera
+      type: perspective          # (default) or orthographic (with `height:` instead of fovy)
+      eye: [0, 2, 8]
+      target: [0, 0, 0]
+      up: [0, 1, 0]              # default
+      fovy_degrees: 45           # angles in scene files are always degrees (SPEC §1)
+      near: 0.1
+      far: 100
+    ambient: [0.2, 0.2, 0.2]     # Ia, eq. (20): three numbers or one grey level
+    background: [0, 0, 0]
+    lights:
+      - {type: point, position: [4, 5, 6], intensity: [1, 1, 1], d0: 1}
+      - {type: point, position: [0, 3, 0], attenuation: [1, 0.1, 0.01]}   # instead of d0
+      - {type: directional, direction: [0, -1, -1], intensity: 0.5}
+      - {type: spot, position: [0, 4, 0], direction: [0, -1, 0], cutoff_degrees: 25, exponent: 8}
+    materials:
+      red: {diffuse: [0.8, 0.1, 0.1], specular: 1, shininess: 64}      # ambient defaults to diffuse
+      white: {ambient: 0.1, diffuse: 0.9, emission: [0, 0, 0]}
+    meshes:
+      ball: {primitive: sphere, radius: 1, slices: 48}   # the primitive's keyword arguments
+      floor: {primitive: plane, width: 20, depth: 20}
+      bunny: {file: models/bunny.ply}                    # relative to this file's folder
+      tri: {positions: [[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces: [[0, 1, 2]]}  # + normals, uvs
+    nodes:
+      - {name: floor, mesh: floor, material: white, transforms: [translate: [0, -1, 0]]}
+      - name: pair
+        material: red                # inherited by the children that name no material
+        transforms:
+          - rotate: {axis: y, degrees: 30}           # axis: x | y | z | [x, y, z]; about: optional
+        children:
+          - {mesh: ball, transforms: [translate: [-2, 0, 0]]}
+          - name: big
+            mesh: ball
+            transforms:
+              - scale: 2                             # or [sx, sy, sz]
+              - scale: {factors: [1, 2, 1], about: [0, 1, 0]}   # with a fixed point
+              - translate: [2, 0, 0]
+              - matrix: [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]  # rows
+      - instance: big                # node `big` itself again (shared, not copied)
+      - {name: big2, instance: big, transforms: [translate: [0, 3, 0]]}  # a new node over `big`
+
+Transform order: a node's ``transforms`` list is the order in which the transforms are
+applied to the object: the first entry acts first. So
+
+    transforms: [scale: 2, translate: [1, 0, 0]]
+
+is ``M = translate(1, 0, 0) @ scale(2)``: the origin goes to (1, 0, 0) and (1, 0, 0) to
+(3, 0, 0), while ``[translate: [1, 0, 0], scale: 2]`` (``M = S @ T``) sends (1, 0, 0) to
+(4, 0, 0). A child's world matrix is its parent's world matrix times its own:
+``world(child) = world(parent) @ M(child)`` (SPEC §1).
+
+Other rules:
+
+- ``material:`` on a node is inherited by its descendants that give none; a top-level
+  node without one gets ``Material()``. Meshes and materials are named once and may be
+  used by any number of nodes (the same object is shared).
+- ``instance: <node name>`` reuses a named node (it must be the only node with that
+  name). Alone in its entry, it *is* that node, placed a second time under this parent;
+  with other keys (name, mesh, material, transforms, children) the entry is a new node
+  that has the named one as its last child. A node that would contain itself is an
+  error ("cycle").
+- A single ``camera:`` becomes ``Scene.cameras["default"]``; with ``cameras:`` the first
+  one listed is the default.
+- Empty sections (``lights:`` with nothing after it) mean none.
+
+Errors
+------
+Every problem raises `LuxelError` with one line
+``<file>:<line>:<column>: <path in document>: <what>``, line and column 1-based, of the
+offending value (of the key, for unknown or conflicting keys; of the enclosing mapping,
+for missing keys). The path is ``(document)`` for problems with the file as a whole. A
+scene file that does not exist or cannot be read has no position: ``<file>: <what>``.
+"""
+
+import difflib
+import inspect
+import json
+import math
+import os
+import re
+import tempfile
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Annotated, Literal, Optional, Union
+
+import numpy as np
+import yaml
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Strict,
+                      Tag, ValidationError, create_model, model_validator)
+from pydantic_core import PydanticCustomError
+
+from .. import transforms as T
+from ..errors import LuxelError
+from ..geometry import Mesh, primitives
+from ..image import _umask
+from .camera import Camera, OrthographicCamera
+from .lights import LIGHT_TYPES
+from .materials import Material
+from .scene import Node, Scene
+
+__all__ = ["load_scene", "save_scene"]
+
+_MAX_VALUES = 20_000_000        # values after alias expansion (a "billion laughs" guard)
+_TAG = "\x00"                   # prefix of union tags in pydantic's error locations
+
+
+# ============================================================== YAML, with marks
+
+# libyaml's parser and emitter when PyYAML has them (tens of times faster on big inline
+# meshes); the safe constructor and representer, and so the results, are the same.
+_SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+_SafeDumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+
+
+class _Loader(_SafeLoader):
+    """Safe loading that also reads YAML 1.2 / JSON floats such as ``1e-3`` (YAML 1.1
+    wants a dot) as numbers."""
+
+
+class _Constructor(yaml.SafeLoader):
+    """Builds scalars (and flattens merge keys) exactly as yaml.safe_load does."""
+
+
+class _Dumper(_SafeDumper):
+    """Safe dumping with the same float resolver (so '1e5' strings get quoted) and lists
+    of scalars in flow style."""
+
+
+_FLOAT_12 = re.compile(r"^[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)[eE][-+]?[0-9]+$")
+for _cls in (_Loader, _Constructor, _Dumper):
+    _cls.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT_12, list("-+.0123456789"))
+
+
+def _represent_list(dumper, data):
+    flow = all(not isinstance(x, (list, tuple, dict)) for x in data)
+    return dumper.represent_sequence("tag:yaml.org,2002:seq", data, flow_style=flow)
+
+
+_Dumper.add_representer(list, _represent_list)
+_Dumper.add_representer(tuple, _represent_list)
+
+_SEQ, _MAP = "tag:yaml.org,2002:seq", "tag:yaml.org,2002:map"
+_MERGE = "tag:yaml.org,2002:merge"
+
+
+def _path_str(path):
+    """('nodes', 2, 'transforms', 0) -> 'nodes[2].transforms[0]'."""
+    out = ""
+    for p in path:
+        if isinstance(p, int):
+            out += f"[{p}]"
+        elif re.fullmatch(r"[A-Za-z_][\w-]*", p):
+            out += f".{p}" if out else p
+        else:
+            out += f"[{json.dumps(p, ensure_ascii=False)}]"
+    return out or "(document)"
+
+
+def _got(v):
+    """A value as an error message shows it (YAML spelling)."""
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return repr(v if len(v) <= 40 else v[:37] + "...")
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return f"a list of {len(v)}" if v else "an empty list"
+    if isinstance(v, dict):
+        return "a mapping" if v else "an empty mapping"
+    return f"{type(v).__name__} {str(v)[:40]}"
+
+
+def _suggest(word, choices, listed=True):
+    """'; did you mean 'x'?' (or the list of choices) for a misspelt name."""
+    choices = [c for c in choices if isinstance(c, str)]
+    match = difflib.get_close_matches(str(word), choices, n=1, cutoff=0.6)
+    if match:
+        return f"; did you mean {match[0]!r}?"
+    if listed and choices:
+        shown = ", ".join(choices[:12]) + (", ..." if len(choices) > 12 else "")
+        return f" (expected one of: {shown})"
+    return ""
+
+
+class _Document:
+    """A composed YAML node tree with its file name: finds the line and column of any
+    path in the document and makes the one-line errors."""
+
+    def __init__(self, label, root):
+        self.label = label
+        self.root = root
+
+    def locate(self, path, key=False):
+        """(mark, depth): the mark of the node at `path` (of its key, with key=True);
+        depth < len(path) when the document stops short of the full path."""
+        node = self.root
+        for depth, p in enumerate(path):
+            found = None
+            if isinstance(node, yaml.MappingNode) and isinstance(p, str):
+                for k, v in reversed(node.value):       # the last of equal keys wins
+                    if isinstance(k, yaml.ScalarNode) and k.tag != _MERGE and k.value == p:
+                        found = k, v
+                        break
+            elif (isinstance(node, yaml.SequenceNode) and isinstance(p, int)
+                  and 0 <= p < len(node.value)):
+                found = None, node.value[p]
+            if found is None:
+                return node.start_mark, depth
+            if key and depth == len(path) - 1 and found[0] is not None:
+                return found[0].start_mark, len(path)
+            node = found[1]
+        return node.start_mark, len(path)
+
+    def has(self, path):
+        return self.locate(path)[1] == len(path)
+
+    def at_mark(self, mark, path, message):
+        return LuxelError(f"{self.label}:{mark.line + 1}:{mark.column + 1}: "
+                          f"{_path_str(path)}: {message}")
+
+    def error(self, path, message, key=False):
+        mark, depth = self.locate(tuple(path), key)
+        return self.at_mark(mark, tuple(path)[:depth], message)
+
+
+def _line_col(text, index):
+    """1-based (line, column) of character `index` in `text`."""
+    line = text.count("\n", 0, index) + 1
+    return line, index - (text.rfind("\n", 0, index) + 1) + 1
+
+
+def _read_text(label):
+    """The scene file's text, or LuxelError (missing, unreadable, not UTF-8)."""
+    try:
+        data = Path(label).read_bytes()
+    except FileNotFoundError:
+        raise LuxelError(f"{label}: no such scene file") from None
+    except IsADirectoryError:
+        raise LuxelError(f"{label}: is a directory, not a scene file") from None
+    except OSError as e:
+        raise LuxelError(f"{label}: cannot read ({e.strerror or type(e).__name__})") from None
+    if data.startswith(b"\xef\xbb\xbf"):
+        data = data[3:]
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        start = e.start
+        line = data.count(b"\n", 0, start) + 1
+        line_start = data.rfind(b"\n", 0, start) + 1
+        col = len(data[line_start:start].decode("utf-8", errors="replace")) + 1
+        raise LuxelError(f"{label}:{line}:{col}: (document): not UTF-8 text "
+                         f"(byte 0x{data[start]:02x})") from None
+
+
+def _compose(label, text):
+    """The YAML node tree (None for an empty document), or a located LuxelError."""
+    if text.lstrip()[:1] in ("{", "["):
+        # JSON may indent with tabs, which YAML refuses; one space for one tab keeps
+        # every column (a literal tab inside a JSON string is invalid JSON anyway).
+        text = text.replace("\t", " ")
+    try:
+        return yaml.compose(text, Loader=_Loader)
+    except yaml.MarkedYAMLError as e:
+        mark = e.problem_mark or e.context_mark
+        what = " ".join(str(e.problem or e.context or "syntax error").split())
+        what = what[4:] if what.startswith("but ") else what
+        if e.context and e.problem and e.context_mark is not None and e.context_mark is not mark:
+            what += (f" ({' '.join(e.context.split())}, at line {e.context_mark.line + 1},"
+                     f" column {e.context_mark.column + 1})")
+        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+        raise LuxelError(f"{label}:{line}:{col}: (document): not valid YAML: {what}") from None
+    except yaml.reader.ReaderError as e:
+        line, col = _line_col(text, e.position)
+        c = e.character if isinstance(e.character, int) else ord(str(e.character)[:1] or "?")
+        raise LuxelError(f"{label}:{line}:{col}: (document): not valid YAML: the control "
+                         f"character U+{c:04X} is not allowed") from None
+    except yaml.YAMLError as e:
+        raise LuxelError(f"{label}:1:1: (document): not valid YAML: "
+                         f"{' '.join(str(e).split())}") from None
+
+
+class _Python:
+    """Python data from a composed node tree, with SafeLoader's scalar rules. Refuses
+    tags other than the standard ones, non-string and duplicate keys, recursive
+    aliases, and documents that expand to more than _MAX_VALUES values."""
+
+    def __init__(self, doc):
+        self.doc = doc
+        self.loader = _Constructor("")
+        self.memo, self.sizes, self.active = {}, {}, set()
+
+    def _tag_error(self, node, path):
+        tag = node.tag.replace("tag:yaml.org,2002:", "!!")
+        return self.doc.at_mark(node.start_mark, path, f"unsupported YAML tag {tag!r}")
+
+    def convert(self, node, path=()):
+        if isinstance(node, yaml.ScalarNode):
+            try:
+                value = self.loader.construct_object(node, deep=True)
+            except yaml.constructor.ConstructorError:
+                raise self._tag_error(node, path) from None
+            self.sizes[id(node)] = 1
+            return value
+        key = id(node)
+        if key in self.memo:
+            return self.memo[key]
+        if key in self.active:
+            raise self.doc.at_mark(node.start_mark, path,
+                                   "recursive YAML alias (an anchor used inside itself)")
+        self.active.add(key)
+        size = 1
+        if isinstance(node, yaml.SequenceNode):
+            if node.tag != _SEQ:
+                raise self._tag_error(node, path)
+            value = []
+            for i, child in enumerate(node.value):
+                value.append(self.convert(child, path + (i,)))
+                size += self.sizes[id(child)]
+        else:
+            if node.tag != _MAP:
+                raise self._tag_error(node, path)
+            seen = {}
+            for k, _ in node.value:
+                if isinstance(k, yaml.ScalarNode) and k.tag == _MERGE:
+                    continue
+                name = self._key(k, path)
+                if name in seen:
+                    raise self.doc.at_mark(k.start_mark, path + (name,),
+                                           f"duplicate key {name!r} (first given at line "
+                                           f"{seen[name].line + 1})")
+                seen[name] = k.start_mark
+            try:
+                self.loader.flatten_mapping(node)           # '<<' merge keys
+            except yaml.constructor.ConstructorError as e:
+                raise self.doc.at_mark(e.problem_mark or node.start_mark, path,
+                                       f"bad merge key: {e.problem}") from None
+            value = {}
+            for k, v in node.value:
+                name = self._key(k, path)
+                value[name] = self.convert(v, path + (name,))
+                size += self.sizes[id(v)]
+        self.active.discard(key)
+        if size > _MAX_VALUES:
+            raise self.doc.at_mark(node.start_mark, path, f"the document expands to more than "
+                                   f"{_MAX_VALUES:,} values (through aliases)")
+        self.memo[key], self.sizes[key] = value, size
+        return value
+
+    def _key(self, k, path):
+        if not isinstance(k, yaml.ScalarNode):
+            raise self.doc.at_mark(k.start_mark, path, "mapping keys must be plain names, "
+                                   "got a list or mapping")
+        name = self.convert(k, path)
+        if not isinstance(name, str):
+            raise self.doc.at_mark(k.start_mark, path, f"mapping keys must be names, got "
+                                   f"{_got(name)} (quote it to make it a name)")
+        return name
+
+
+# ======================================================== the schema (pydantic)
+
+class _Spec(BaseModel):
+    """Base of every mapping in the file: unknown keys are refused with a suggestion."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    @model_validator(mode="before")
+    @classmethod
+    def _known_keys(cls, data):
+        if isinstance(data, dict):
+            for key in data:
+                if key not in cls.model_fields:
+                    raise PydanticCustomError("unknown_key", "unknown key", {
+                        "key": key, "allowed": "\n".join(cls.model_fields)})
+        return data
+
+
+def _fail(message):
+    return PydanticCustomError("message", "{message}", {"message": message})
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _num(**constraints):
+    return Annotated[float, Strict(), Field(allow_inf_nan=False, **constraints)]
+
+
+_Num = _num()
+_Int = Annotated[int, Strict()]
+_Bool = Annotated[bool, Strict()]
+_Str = Annotated[str, Strict()]
+
+
+def _seq(n, element=_Num, scalar=False, what="numbers"):
+    """A list of exactly n elements (a tuple after validation); with scalar=True a single
+    number stands for n equal ones."""
+
+    def check(v):
+        if scalar and _is_number(v):
+            return [v] * n
+        if not isinstance(v, (list, tuple)):
+            alt = "a number or " if scalar else ""
+            raise _fail(f"expected {alt}a list of {n} {what}, got {_got(v)}")
+        if len(v) != n:
+            raise _fail(f"expected {n} {what}, got {len(v)}")
+        return v
+
+    return Annotated[tuple[(element,) * n], BeforeValidator(check)]
+
+
+_Vec3 = _seq(3)
+_Colour = _seq(3, _num(ge=0), scalar=True)
+_Factors = _seq(3, scalar=True)
+_Mat4 = _seq(4, _seq(4), what="rows of 4 numbers")
+
+
+def _tagged(members, kind, discriminate):
+    """A discriminated union; `discriminate(value)` returns a member's tag or None (which
+    becomes a 'choice' error explained by _choice_error)."""
+    union = Union[tuple(Annotated[m, Tag(_TAG + t)] for t, m in members.items())]
+
+    def pick(v):
+        t = discriminate(v)
+        return None if t is None else _TAG + t
+
+    return Annotated[union, Discriminator(pick, custom_error_type="choice:" + kind,
+                                          custom_error_message="invalid choice")]
+
+
+# --- cameras
+class _Perspective(_Spec):
+    type: Literal["perspective"] = "perspective"
+    eye: _Vec3
+    target: _Vec3
+    up: Optional[_Vec3] = None
+    fovy_degrees: Optional[_num(gt=0, lt=180)] = None
+    near: Optional[_num(gt=0)] = None
+    far: Optional[_Num] = None
+
+
+class _Orthographic(_Spec):
+    type: Literal["orthographic"]
+    eye: _Vec3
+    target: _Vec3
+    up: Optional[_Vec3] = None
+    height: Optional[_num(gt=0)] = None
+    near: Optional[_num(gt=0)] = None
+    far: Optional[_Num] = None
+
+
+_CAMERAS = {"perspective": (_Perspective, Camera),
+            "orthographic": (_Orthographic, OrthographicCamera)}
+
+
+def _camera_tag(v):
+    if isinstance(v, dict):
+        t = v.get("type", "perspective")
+        return t if isinstance(t, str) and t in _CAMERAS else None
+    return None
+
+
+_CameraSpec = _tagged({t: s for t, (s, _) in _CAMERAS.items()}, "camera", _camera_tag)
+
+
+# --- lights (the classes come from LIGHT_TYPES by name)
+class _Point(_Spec):
+    type: Literal["point"]
+    position: _Vec3
+    intensity: Optional[_Colour] = None
+    d0: Optional[_num(gt=0)] = None
+    attenuation: Optional[_seq(3, _num(ge=0))] = None
+
+
+class _Directional(_Spec):
+    type: Literal["directional"]
+    direction: _Vec3
+    intensity: Optional[_Colour] = None
+
+
+class _Spot(_Spec):
+    type: Literal["spot"]
+    position: _Vec3
+    direction: _Vec3
+    intensity: Optional[_Colour] = None
+    cutoff_degrees: Optional[_num(gt=0, le=90)] = None
+    exponent: Optional[_num(ge=0, le=128)] = None
+    d0: Optional[_num(gt=0)] = None
+    attenuation: Optional[_seq(3, _num(ge=0))] = None
+
+
+_LIGHT_SPECS = {name: spec for name, spec in
+                (("point", _Point), ("directional", _Directional), ("spot", _Spot))
+                if name in LIGHT_TYPES}
+
+
+def _light_tag(v):
+    if isinstance(v, dict):
+        t = v.get("type")
+        return t if isinstance(t, str) and t in _LIGHT_SPECS else None
+    return None
+
+
+_LightSpec = _tagged(_LIGHT_SPECS, "light", _light_tag)
+
+
+# --- materials
+class _MaterialSpec(_Spec):
+    ambient: Optional[_Colour] = None
+    diffuse: Optional[_Colour] = None
+    specular: Optional[_Colour] = None
+    shininess: Optional[_num(ge=0)] = None
+    emission: Optional[_Colour] = None
+
+
+# --- meshes
+def _primitive_spec(name):
+    """A model of primitives.<name>'s keyword parameters, typed by their defaults."""
+    fields = {"primitive": (Literal[name], ...)}
+    for p in inspect.signature(getattr(primitives, name)).parameters.values():
+        d = p.default
+        kind = _Bool if isinstance(d, bool) else _Int if isinstance(d, int) else _Num
+        fields[p.name] = (kind, ...) if d is inspect.Parameter.empty else (Optional[kind], None)
+    return create_model(f"_{name.title()}Spec", __base__=_Spec, **fields)
+
+
+_PRIMITIVES = {name: _primitive_spec(name) for name in primitives.__all__}
+
+
+class _FileMesh(_Spec):
+    file: Annotated[str, Strict(), Field(min_length=1)]
+
+
+_Face = _seq(3, Annotated[int, Strict(), Field(ge=0)], what="vertex indices")
+
+
+class _InlineMesh(_Spec):
+    positions: list[_Vec3]
+    faces: list[_Face]
+    normals: Optional[list[_Vec3]] = None
+    uvs: Optional[list[_seq(2)]] = None
+
+
+_MESH_KINDS = ("primitive", "file", "positions")
+
+
+def _mesh_tag(v):
+    if not isinstance(v, dict):
+        return None
+    kinds = [k for k in _MESH_KINDS if k in v]
+    if len(kinds) != 1:
+        return None
+    if kinds[0] == "primitive":
+        p = v["primitive"]
+        return "primitive:" + p if isinstance(p, str) and p in _PRIMITIVES else None
+    return kinds[0]
+
+
+_MeshSpec = _tagged({**{"primitive:" + n: s for n, s in _PRIMITIVES.items()},
+                     "file": _FileMesh, "positions": _InlineMesh}, "mesh", _mesh_tag)
+
+
+# --- transforms
+def _axis(v):
+    if isinstance(v, str):
+        if v in ("x", "y", "z"):
+            return [float(v == "x"), float(v == "y"), float(v == "z")]
+        raise _fail(f"expected x, y, z or a list of 3 numbers, got {_got(v)}")
+    return v
+
+
+class _RotateArgs(_Spec):
+    axis: Annotated[_Vec3, BeforeValidator(_axis)]
+    degrees: _Num
+    about: Optional[_Vec3] = None
+
+
+class _ScaleArgs(_Spec):
+    factors: _Factors
+    about: Optional[_Vec3] = None
+
+
+def _scale_args(v):
+    return {"factors": v} if _is_number(v) or isinstance(v, list) else v
+
+
+class _Translate(_Spec):
+    translate: _Vec3
+
+
+class _Scale(_Spec):
+    scale: Annotated[_ScaleArgs, BeforeValidator(_scale_args)]
+
+
+class _Rotate(_Spec):
+    rotate: _RotateArgs
+
+
+class _Matrix(_Spec):
+    matrix: _Mat4
+
+
+_TRANSFORMS = {"translate": _Translate, "scale": _Scale, "rotate": _Rotate, "matrix": _Matrix}
+
+
+def _transform_tag(v):
+    if isinstance(v, dict) and len(v) == 1:
+        (k,) = v
+        return k if k in _TRANSFORMS else None
+    return None
+
+
+_TransformSpec = _tagged(_TRANSFORMS, "transform", _transform_tag)
+
+
+# --- nodes and the document
+class _NodeSpec(_Spec):
+    name: Optional[_Str] = None
+    mesh: Optional[_Str] = None
+    material: Optional[_Str] = None
+    instance: Optional[_Str] = None
+    transforms: Optional[list[_TransformSpec]] = None
+    children: Optional[list["_NodeSpec"]] = None
+
+
+_NodeSpec.model_rebuild()
+
+
+class _SceneSpec(_Spec):
+    camera: Optional[_CameraSpec] = None
+    cameras: Optional[dict[str, _CameraSpec]] = None
+    ambient: Optional[_Colour] = None
+    background: Optional[_Colour] = None
+    lights: Optional[list[_LightSpec]] = None
+    materials: Optional[dict[str, _MaterialSpec]] = None
+    meshes: Optional[dict[str, _MeshSpec]] = None
+    nodes: Optional[list[_NodeSpec]] = None
+
+
+# ============================================ pydantic errors -> document errors
+
+_TYPE_WORDS = {
+    "float_type": "a number", "float_parsing": "a number", "int_type": "an integer",
+    "int_parsing": "an integer", "int_from_float": "an integer", "string_type": "a string",
+    "bool_type": "true or false", "bool_parsing": "true or false", "dict_type": "a mapping",
+    "model_type": "a mapping", "model_attributes_type": "a mapping", "mapping_type": "a mapping",
+    "list_type": "a list", "tuple_type": "a list", "finite_number": "a finite number",
+}
+_BOUNDS = {"greater_than": ("gt", ">"), "greater_than_equal": ("ge", ">="),
+           "less_than": ("lt", "<"), "less_than_equal": ("le", "<=")}
+
+
+def _choice(loc, v, key, what, choices):
+    """(path, message, at_key) for a tag value that selects nothing."""
+    if not isinstance(v, str):
+        return loc + (key,), f"expected a string naming the {what}, got {_got(v)}", False
+    return loc + (key,), f"unknown {what} {v!r}{_suggest(v, choices)}", False
+
+
+def _choice_error(loc, v, kind):
+    """Explain a discriminated union that found no member: what the entry should be."""
+    if kind == "camera":
+        if not isinstance(v, dict):
+            return loc, f"expected a mapping (a camera), got {_got(v)}", False
+        return _choice(loc, v.get("type"), "type", "camera type", list(_CAMERAS))
+    if kind == "light":
+        if not isinstance(v, dict):
+            return loc, f"expected a mapping (a light), got {_got(v)}", False
+        if "type" not in v:
+            return loc, f"missing required key 'type' ({', '.join(_LIGHT_SPECS)})", False
+        return _choice(loc, v["type"], "type", "light type", list(_LIGHT_SPECS))
+    if kind == "mesh":
+        if not isinstance(v, dict):
+            return loc, f"expected a mapping (a mesh), got {_got(v)}", False
+        kinds = [k for k in _MESH_KINDS if k in v]
+        if not kinds:
+            for k in v:
+                if difflib.get_close_matches(str(k), _MESH_KINDS, n=1, cutoff=0.6):
+                    return loc + (k,), f"unknown key {k!r}{_suggest(k, _MESH_KINDS)}", True
+            return loc, "a mesh needs one of the keys 'primitive', 'file' or 'positions'", False
+        if len(kinds) > 1:
+            return (loc + (kinds[1],), f"a mesh has one of 'primitive', 'file' or 'positions', "
+                    f"not both {kinds[0]!r} and {kinds[1]!r}", True)
+        return _choice(loc, v["primitive"], "primitive", "primitive", list(_PRIMITIVES))
+    # transform
+    names = ", ".join(_TRANSFORMS)
+    if not isinstance(v, dict):
+        return loc, f"expected a mapping with one key ({names}), got {_got(v)}", False
+    if not v:
+        return loc, f"empty transform: expected one key ({names})", False
+    for k in v:
+        if k not in _TRANSFORMS:
+            return loc + (k,), f"unknown transform {k!r}{_suggest(k, list(_TRANSFORMS))}", True
+    first, second = list(v)[:2]
+    return (loc + (second,), f"one transform per list entry: this entry has both "
+            f"{first!r} and {second!r}", True)
+
+
+def _describe(err):
+    """(document path, message, at_key) for one pydantic error."""
+    loc = tuple(p for p in err["loc"] if not (isinstance(p, str) and p.startswith(_TAG)))
+    kind, v, ctx = err["type"], err.get("input"), err.get("ctx") or {}
+    if kind == "missing" and loc and isinstance(loc[-1], str):
+        return loc[:-1], f"missing required key {loc[-1]!r}", False
+    if kind == "unknown_key":
+        key = ctx["key"]
+        return loc + (key,), f"unknown key {key!r}{_suggest(key, ctx['allowed'].split())}", True
+    if kind == "extra_forbidden":
+        return loc, f"unknown key {loc[-1]!r}" if loc else "unknown key", True
+    if kind == "message":
+        return loc, ctx["message"], False
+    if kind.startswith("choice:"):
+        return _choice_error(loc, v, kind[len("choice:"):])
+    if kind in _TYPE_WORDS:
+        return loc, f"expected {_TYPE_WORDS[kind]}, got {_got(v)}", False
+    if kind in _BOUNDS:
+        name, op = _BOUNDS[kind]
+        return loc, f"must be {op} {ctx[name]:g}, got {_got(v)}", False
+    if kind == "too_short" or kind == "too_long":
+        return loc, f"expected {ctx.get('min_length', ctx.get('max_length'))} items, " \
+                    f"got {ctx.get('actual_length')}", False
+    if kind == "literal_error":
+        return loc, f"expected {ctx.get('expected')}, got {_got(v)}", False
+    return loc, " ".join(str(err["msg"]).split()), False
+
+
+def _validate(doc, data):
+    """The document as a _SceneSpec, or the first error in document order."""
+    try:
+        return _SceneSpec.model_validate(data)
+    except ValidationError as exc:
+        found = []
+        for err in exc.errors(include_url=False):
+            path, message, key = _describe(err)
+            mark, depth = doc.locate(path, key)
+            found.append(((mark.line, mark.column), mark, path[:depth], message))
+        _, mark, path, message = min(found, key=lambda f: f[0])
+        raise doc.at_mark(mark, path, message) from None
+
+
+# ================================================================ building
+
+_FILE_NAMES = {"fovy": "fovy_degrees", "cutoff": "cutoff_degrees", "angle": "degrees"}
+
+
+def _kwargs(spec, skip=()):
+    """Keyword arguments for a luxel constructor: given fields only, *_degrees in radians."""
+    out = {}
+    for name, value in spec:
+        if value is None or name in skip:
+            continue
+        if name.endswith("_degrees"):
+            name, value = name[: -len("_degrees")], math.radians(value)
+        out[name] = value
+    return out
+
+
+class _Reader:
+    def __init__(self, doc, spec, folder):
+        self.doc, self.spec, self.folder = doc, spec, folder
+        self.materials, self.meshes = {}, {}
+        self.names = {}            # node name -> [(spec, path)]
+        self.built = {}            # id(node spec) -> Node
+        self.paths = {}            # id(node spec) -> path
+
+    @contextmanager
+    def luxel_errors(self, path):
+        """Re-raise a luxel constructor's LuxelError at `path`, or at the key it names."""
+        try:
+            yield
+        except LuxelError as e:
+            message = str(e)
+            m = re.match(r"^[\w.]+: (\w+)(?:\[(\d+)\])?", message)
+            if m:
+                key = _FILE_NAMES.get(m.group(1), m.group(1))
+                if self.doc.has(path + (key,)):
+                    path = path + (key,)
+                    if m.group(2) is not None and self.doc.has(path + (int(m.group(2)),)):
+                        path = path + (int(m.group(2)),)
+            raise self.doc.error(path, message) from None
+
+    def scene(self, scene_type):
+        s = self.spec
+        if s.camera is not None and s.cameras is not None:
+            raise self.doc.error(("cameras",), "give 'camera' or 'cameras', not both", key=True)
+        kwargs = {k: getattr(s, k) for k in ("ambient", "background") if getattr(s, k) is not None}
+        with self.luxel_errors(()):
+            scene = scene_type(**kwargs)
+        cameras = {"default": s.camera} if s.camera is not None else (s.cameras or {})
+        where = ("camera",) if s.camera is not None else ("cameras",)
+        for name, cam in cameras.items():
+            path = where if s.camera is not None else where + (name,)
+            with self.luxel_errors(path):
+                scene.cameras[name] = _CAMERAS[cam.type][1](**_kwargs(cam, skip=("type",)))
+        for i, light in enumerate(s.lights or []):
+            path = ("lights", i)
+            if getattr(light, "d0", None) is not None and light.attenuation is not None:
+                raise self.doc.error(path + ("attenuation",),
+                                     "give d0 or attenuation, not both", key=True)
+            with self.luxel_errors(path):
+                scene.add_light(LIGHT_TYPES[light.type](**_kwargs(light, skip=("type",))))
+        for name, mat in (s.materials or {}).items():
+            with self.luxel_errors(("materials", name)):
+                self.materials[name] = Material(**_kwargs(mat))
+        for name, mesh in (s.meshes or {}).items():
+            self.meshes[name] = self.mesh(name, mesh, ("meshes", name))
+        top = s.nodes or []
+        self.check_nodes(top, ("nodes",))
+        self.check_cycles(top, ("nodes",))
+        for i, node in enumerate(top):
+            scene.root.children.append(self.node(node, ("nodes", i)))
+        return scene
+
+    def mesh(self, name, spec, path):
+        if isinstance(spec, _FileMesh):
+            file = Path(spec.file)
+            full = file if file.is_absolute() else self.folder / file
+            if not full.exists():
+                raise self.doc.error(path + ("file",), f"no such file {spec.file!r}")
+            try:
+                mesh = Mesh.load(full)
+            except LuxelError as e:
+                message = str(e)
+                message = message[len(f"{full}: "):] if message.startswith(f"{full}: ") else message
+                raise self.doc.error(path + ("file",), f"cannot load {spec.file!r}: {message}") \
+                    from None
+        elif isinstance(spec, _InlineMesh):
+            with self.luxel_errors(path):
+                mesh = Mesh(spec.positions, np.array(spec.faces, dtype=np.int64).reshape(-1, 3),
+                            spec.normals, spec.uvs)
+        else:
+            with self.luxel_errors(path):
+                mesh = getattr(primitives, spec.primitive)(**_kwargs(spec, skip=("primitive",)))
+        mesh.name = name
+        return mesh
+
+    # --- nodes
+    def check_nodes(self, specs, path):
+        """Names index, and every mesh and material reference defined."""
+        for i, s in enumerate(specs):
+            p = path + (i,)
+            self.paths[id(s)] = p
+            if s.name is not None:
+                self.names.setdefault(s.name, []).append((s, p))
+            for what, table in (("mesh", self.meshes), ("material", self.materials)):
+                ref = getattr(s, what)
+                if ref is not None and ref not in table:
+                    plural = {"mesh": "meshes", "material": "materials"}[what]
+                    hint = _suggest(ref, list(table)) if table else f" (no {plural} are defined)"
+                    raise self.doc.error(p + (what,), f"unknown {what} {ref!r}{hint}")
+            self.check_nodes(s.children or [], p + ("children",))
+
+    def target(self, s, p):
+        """The node spec an `instance:` names."""
+        found = self.names.get(s.instance)
+        if not found:
+            hint = _suggest(s.instance, list(self.names)) if self.names else " (no node has a name)"
+            raise self.doc.error(p + ("instance",), f"unknown node {s.instance!r}{hint}")
+        if len(found) > 1:
+            lines = ", ".join(str(self.doc.locate(q)[0].line + 1) for _, q in found)
+            raise self.doc.error(p + ("instance",), f"node name {s.instance!r} is ambiguous: "
+                                 f"{len(found)} nodes have it (lines {lines})")
+        return found[0][0]
+
+    def check_cycles(self, specs, path):
+        done, stack = set(), []
+
+        def visit(s, p):
+            if id(s) in done:
+                return
+            stack.append(s)
+            for i, c in enumerate(s.children or []):
+                visit(c, p + ("children", i))
+            if s.instance is not None:
+                t = self.target(s, p)
+                if any(t is x for x in stack):
+                    start = next(i for i, x in enumerate(stack) if x is t)
+                    chain = [x.name for x in stack[start:] if x.name is not None]
+                    raise self.doc.error(p + ("instance",), f"cycle: node {t.name!r} would "
+                                         f"contain itself ({' -> '.join(chain + [t.name])})")
+                visit(t, self.paths[id(t)])
+            stack.pop()
+            done.add(id(s))
+
+        for i, s in enumerate(specs):
+            visit(s, path + (i,))
+
+    def transform(self, t, p):
+        if isinstance(t, _Translate):
+            return T.translate(*t.translate)
+        if isinstance(t, _Scale):
+            f = t.scale.factors
+            if 0.0 in f:
+                raise self.doc.error(p + ("scale", "factors"),
+                                     f"scale factors must be non-zero, got {list(f)}")
+            return T.scale(*f, about=t.scale.about)
+        if isinstance(t, _Rotate):
+            r = t.rotate
+            if not any(r.axis):
+                raise self.doc.error(p + ("rotate", "axis"), "the rotation axis must not be zero")
+            return T.rotate(math.radians(r.degrees), r.axis, about=r.about)
+        M = np.array(t.matrix, dtype=np.float64)
+        if T._singular(M[:3, :3]):
+            raise self.doc.error(p + ("matrix",), "the matrix's upper 3x3 is singular")
+        return M
+
+    def node(self, s, p):
+        if s.instance is not None and s.model_fields_set == {"instance"}:
+            t = self.target(s, p)
+            return self.node(t, self.paths[id(t)])
+        if id(s) in self.built:
+            return self.built[id(s)]
+        M = np.eye(4)
+        for j, t in enumerate(s.transforms or []):
+            M = self.transform(t, p + ("transforms", j)) @ M      # first entry acts first
+        node = Node(self.meshes.get(s.mesh), self.materials.get(s.material), M, s.name)
+        for i, c in enumerate(s.children or []):
+            node.children.append(self.node(c, p + ("children", i)))
+        if s.instance is not None:
+            t = self.target(s, p)
+            node.children.append(self.node(t, self.paths[id(t)]))
+        self.built[id(s)] = node
+        return node
+
+
+def load_scene(path, scene_type=None):
+    """Read the scene file at `path` (YAML or JSON, see the module docstring) into a
+    Scene; any problem raises LuxelError with ``file:line:column: path: what``."""
+    scene_type = Scene if scene_type is None else scene_type
+    try:
+        label = os.fspath(path)
+    except TypeError:
+        raise LuxelError(f"Scene.from_file: path must be a str or os.PathLike, "
+                         f"got {type(path).__name__}") from None
+    label = os.fsdecode(label)
+    text = _read_text(label)
+    root = _compose(label, text)
+    doc = _Document(label, root)
+    if root is None:
+        raise LuxelError(f"{label}:1:1: (document): the file is empty (expected a mapping with "
+                         f"keys such as camera, lights, materials, meshes, nodes)")
+    data = _Python(doc).convert(root)
+    if not isinstance(data, dict):
+        raise doc.error((), f"expected a mapping at the top level (camera, lights, materials, "
+                            f"meshes, nodes), got {_got(data)}")
+    spec = _validate(doc, data)
+    return _Reader(doc, spec, Path(os.path.abspath(label)).parent).scene(scene_type)
+
+
+# ================================================================ writing
+
+def _exact_degrees(radians):
+    """Degrees d with math.radians(d) == radians when a nearby double has it."""
+    d = math.degrees(radians)
+    if math.radians(d) == radians:
+        return d
+    for direction in (math.inf, -math.inf):
+        x = d
+        for _ in range(8):
+            x = math.nextafter(x, direction)
+            if math.radians(x) == radians:
+                return x
+    return d
+
+
+def _stable_units(d, renormalise):
+    """Rows w with ``renormalise(w) == d`` exactly, so a unit vector survives the reader's
+    renormalisation bit for bit: d itself where that holds, else the first odd multiple
+    c·d that does (a direction's length does not matter; d where none is found)."""
+    d = np.atleast_2d(np.asarray(d, dtype=np.float64))
+    w = d.copy()
+    todo = ~np.all(renormalise(w) == d, axis=1)
+    for c in range(3, 200, 2):
+        if not todo.any():
+            break
+        trial = w.copy()
+        trial[todo] = d[todo] * c
+        ok = todo & np.all(renormalise(trial) == d, axis=1)
+        w[ok] = trial[ok]
+        todo &= ~ok
+    return w
+
+
+def _plain(v):
+    """numpy scalars and arrays as Python numbers and lists."""
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+class _Writer:
+    def __init__(self, scene, folder):
+        self.scene, self.folder = scene, folder
+        self.materials, self.meshes = {}, {}          # id -> (name, entry)
+        self.mesh_names = set()
+        self.written = set()
+
+    def document(self):
+        s = self.scene
+        doc = {}
+        cameras = getattr(s, "cameras", None) or {}
+        if not isinstance(cameras, dict):
+            raise LuxelError(f"Scene.to_file: cameras must be a dict name -> Camera, "
+                             f"got {type(cameras).__name__}")
+        entries = {}
+        for name, cam in cameras.items():
+            if not isinstance(name, str):
+                raise LuxelError(f"Scene.to_file: camera names must be str, got {name!r}")
+            entries[name] = self.camera(name, cam)
+        if list(entries) == ["default"]:
+            doc["camera"] = entries["default"]
+        elif entries:
+            doc["cameras"] = entries
+        doc["ambient"] = s.ambient.tolist()
+        doc["background"] = s.background.tolist()
+        doc["lights"] = [self.light(i, light) for i, light in enumerate(s.lights)]
+        self.name_counts = self.count_names()
+        root = s.root
+        plain_root = (root.mesh is None and root.material is None
+                      and np.array_equal(root.transform, np.eye(4)))
+        if plain_root:
+            nodes = [self.node(c, set()) for c in root.children]
+        else:
+            nodes = [self.node(root, set())]
+        doc["materials"] = {name: entry for name, entry in self.materials.values()}
+        doc["meshes"] = {name: entry for name, entry in self.meshes.values()}
+        doc["nodes"] = nodes
+        return doc
+
+    def camera(self, name, cam):
+        base = {"eye": cam.eye.tolist(), "target": cam.target.tolist(), "up": cam.up.tolist()}
+        if type(cam) is OrthographicCamera:
+            return {"type": "orthographic", **base, "height": cam.height,
+                    "near": cam.near, "far": cam.far}
+        if type(cam) is Camera:
+            return {"type": "perspective", **base, "fovy_degrees": _exact_degrees(cam.fovy),
+                    "near": cam.near, "far": cam.far}
+        raise LuxelError(f"Scene.to_file: cameras[{name!r}] is a {type(cam).__name__}; scene "
+                         f"files hold Camera and OrthographicCamera")
+
+    def light(self, i, light):
+        names = [n for n, cls in LIGHT_TYPES.items() if type(light) is cls and n in _LIGHT_SPECS]
+        if not names:
+            raise LuxelError(f"Scene.to_file: lights[{i}] is a {type(light).__name__}, which "
+                             f"scene files do not know (LIGHT_TYPES: {', '.join(LIGHT_TYPES)})")
+        kind = names[0]
+        entry = {"type": kind}
+        if kind in ("point", "spot"):
+            entry["position"] = light.position.tolist()
+        if kind in ("directional", "spot"):
+            entry["direction"] = _stable_units(light.direction, lambda w: np.array(
+                [type(light)(direction=row).direction for row in w]))[0].tolist()
+        entry["intensity"] = light.intensity.tolist()
+        if kind == "spot":
+            entry["cutoff_degrees"] = _exact_degrees(light.cutoff)
+            entry["exponent"] = light.exponent
+        if kind in ("point", "spot"):
+            kc, kl, kq = light.attenuation.tolist()
+            if kl == 1.0 and kq == 0.0:
+                entry["d0"] = kc
+            else:
+                entry["attenuation"] = [kc, kl, kq]
+        return entry
+
+    def material(self, m):
+        if id(m) not in self.materials:
+            name = f"material_{len(self.materials) + 1}"
+            self.materials[id(m)] = (name, {
+                "ambient": m.ambient.tolist(), "diffuse": m.diffuse.tolist(),
+                "specular": m.specular.tolist(), "shininess": float(m.shininess),
+                "emission": m.emission.tolist()})
+        return self.materials[id(m)][0]
+
+    def mesh(self, mesh):
+        if id(mesh) in self.meshes:
+            return self.meshes[id(mesh)][0]
+        base = mesh.name if isinstance(mesh.name, str) and mesh.name else "mesh"
+        name, k = base, 1
+        while name in self.mesh_names:
+            k += 1
+            name = f"{base}_{k}"
+        self.mesh_names.add(name)
+        source = getattr(mesh, "source", None) or {}
+        primitive = _PRIMITIVES.get(source.get("primitive"))
+        if primitive is not None and set(source) <= set(primitive.model_fields):
+            entry = {k: _plain(v) for k, v in source.items()}
+        elif "file" in source:
+            file = os.path.abspath(os.fspath(source["file"]))
+            try:
+                file = Path(os.path.relpath(file, self.folder)).as_posix()
+            except ValueError:                  # another drive (Windows): keep it absolute
+                pass
+            entry = {"file": file}
+        else:
+            normals = _stable_units(mesh.normals,
+                                    lambda w: Mesh(mesh.positions, mesh.faces, w).normals)
+            entry = {"positions": mesh.positions.tolist(), "faces": mesh.faces.tolist(),
+                     "normals": normals.tolist()}
+            if mesh.uvs is not None:
+                entry["uvs"] = mesh.uvs.tolist()
+        self.meshes[id(mesh)] = (name, entry)
+        return name
+
+    def count_names(self):
+        """How many distinct Node objects carry each name; refuses a cyclic graph."""
+        counts, seen = {}, set()
+
+        def walk(node, active):
+            if id(node) in active:
+                raise LuxelError(f"Scene.to_file: the scene graph has a cycle: node "
+                                 f"{node.name or node!r} contains itself")
+            if id(node) in seen:
+                return
+            seen.add(id(node))
+            if node.name is not None:
+                counts[str(node.name)] = counts.get(str(node.name), 0) + 1
+            active.add(id(node))
+            for c in node.children:
+                walk(c, active)
+            active.discard(id(node))
+
+        walk(self.scene.root, set())
+        return counts
+
+    def node(self, node, active):
+        if id(node) in self.written and node.name is not None \
+                and self.name_counts.get(str(node.name)) == 1:
+            return {"instance": str(node.name)}
+        self.written.add(id(node))
+        entry = {}
+        if node.name is not None:
+            entry["name"] = str(node.name)
+        if node.mesh is not None:
+            entry["mesh"] = self.mesh(node.mesh)
+        if node.material is not None:
+            entry["material"] = self.material(node.material)
+        M = node.transform
+        if np.array_equal(M[:, :3], np.eye(4)[:, :3]):      # a pure translation (or none)
+            if M[:3, 3].any():
+                entry["transforms"] = [{"translate": M[:3, 3].tolist()}]
+        else:
+            entry["transforms"] = [{"matrix": M.tolist()}]
+        if node.children:
+            entry["children"] = [self.node(c, active) for c in node.children]
+        return entry
+
+
+def save_scene(scene, path):
+    """Write `scene` to `path` atomically (a temporary file beside it, then a rename): YAML,
+    or JSON when the name ends in .json. `load_scene` of the result gives the same scene:
+    each node's transform is written as one exact ``matrix:`` (``translate:`` when it is a
+    pure translation), meshes by their ``source`` (primitive parameters, or the file path
+    relative to the new file's folder) or as inline arrays, materials under generated names
+    (one per distinct object), and a node met twice as ``instance:`` when its name is
+    unique (else written again). Meshes and materials no node uses are not written."""
+    label = os.fsdecode(os.fspath(path))
+    target = Path(label)
+    folder = Path(os.path.abspath(label)).parent
+    if not folder.is_dir():
+        raise LuxelError(f"{label}: folder {folder} does not exist")
+    doc = _Writer(scene, folder).document()
+    if target.suffix.lower() == ".json":
+        text = json.dumps(doc, indent=2) + "\n"
+    else:
+        text = "# luxel scene file\n" + yaml.dump(doc, Dumper=_Dumper, sort_keys=False,
+                                                  allow_unicode=True, width=100)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
+            fh.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())      # mkstemp makes 0600; give the usual mode
+        os.replace(tmp, target)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
