@@ -104,15 +104,18 @@ def incidence(light, P):
 
 @njit(cache=True)
 def direct_light(P, N, V, material, light, specular_model):
-    """One light's term of eq. (26) at ``P``: Ip [kd (N·L) + ks (R·V)^n] / (d + d0), per channel.
+    """One light's terms of eq. (26) at ``P``, per channel, as ``(diffuse, specular)``:
 
-    Nothing at all (no specular either) when N·L <= 0. The ray tracer multiplies this
-    by the light's shadow transmission; the rasterizer uses it as it is.
+        diffuse = Ip kd (N·L) · att(d),   specular = Ip ks (R·V)^n · att(d)
+
+    Both are zero when N·L <= 0 (no specular from a light behind the surface). They
+    are kept apart because a texture modulates only the diffuse part (SPEC §5); the
+    ray tracer multiplies both by the light's shadow transmission.
     """
     L, d, factor = incidence(light, P)
     ndotl = dot(N, L)
     if ndotl <= 0.0 or factor == 0.0:
-        return (0.0, 0.0, 0.0)
+        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
     n = material[MAT_SHININESS]
     if specular_model == SPECULAR_BLINN:
         spec = blinn_specular(N, L, V, n)
@@ -120,33 +123,49 @@ def direct_light(P, N, V, material, light, specular_model):
         spec = phong_specular(N, L, V, n)
     ip = factor * ndotl
     isp = factor * spec
-    return (light[LIGHT_INTENSITY] * (material[MAT_KD] * ip + material[MAT_KS] * isp),
-            light[LIGHT_INTENSITY + 1] * (material[MAT_KD + 1] * ip + material[MAT_KS + 1] * isp),
-            light[LIGHT_INTENSITY + 2] * (material[MAT_KD + 2] * ip + material[MAT_KS + 2] * isp))
+    r, g, b = light[LIGHT_INTENSITY], light[LIGHT_INTENSITY + 1], light[LIGHT_INTENSITY + 2]
+    return ((r * material[MAT_KD] * ip, g * material[MAT_KD + 1] * ip, b * material[MAT_KD + 2] * ip),
+            (r * material[MAT_KS] * isp, g * material[MAT_KS + 1] * isp, b * material[MAT_KS + 2] * isp))
 
 
 @njit(cache=True)
-def ambient_term(material, ambient):
-    """Emission + ka Ia, eq. (20): what a surface shows with every light off."""
-    return (material[MAT_EMISSION] + material[MAT_KA] * ambient[0],
-            material[MAT_EMISSION + 1] + material[MAT_KA + 1] * ambient[1],
-            material[MAT_EMISSION + 2] + material[MAT_KA + 2] * ambient[2])
+def illuminate_parts(P, N, V, material, lights, ambient, specular_model):
+    """eq. (26) split the way texturing needs it (SPEC §5): ``(base, extra)`` with
+
+        base  = ka Ia + Σ_lights Ip kd (N·L) att     (what a texel multiplies)
+        extra = emission + Σ_lights Ip ks (R·V)^n att (added after, untextured)
+    """
+    br = material[MAT_KA] * ambient[0]
+    bg = material[MAT_KA + 1] * ambient[1]
+    bb = material[MAT_KA + 2] * ambient[2]
+    er, eg, eb = material[MAT_EMISSION], material[MAT_EMISSION + 1], material[MAT_EMISSION + 2]
+    for i in range(lights.shape[0]):
+        diffuse, specular = direct_light(P, N, V, material, lights[i], specular_model)
+        br += diffuse[0]
+        bg += diffuse[1]
+        bb += diffuse[2]
+        er += specular[0]
+        eg += specular[1]
+        eb += specular[2]
+    return (br, bg, bb), (er, eg, eb)
 
 
 @njit(cache=True)
 def illuminate(P, N, V, material, lights, ambient, specular_model):
-    """The whole model, eq. (26), at point ``P`` for every light in ``lights``.
+    """The whole model, eq. (26), at point ``P`` for every light in ``lights``:
 
-    I = ke + ka Ia + Σ_lights Ip [kd (N·L) + ks (R·V)^n] · att(d)
+        I = ke + ka Ia + Σ_lights Ip [kd (N·L) + ks (R·V)^n] · att(d)
 
     P, N, V: 3-tuples (N, V unit); material: float64[MATERIAL_SIZE];
     lights: float64[n_lights, LIGHT_SIZE]; ambient: Ia, float64[3].
     Returns the unclamped (r, g, b).
     """
-    r, g, b = ambient_term(material, ambient)
-    for i in range(lights.shape[0]):
-        dr, dg, db = direct_light(P, N, V, material, lights[i], specular_model)
-        r += dr
-        g += dg
-        b += db
-    return (r, g, b)
+    base, extra = illuminate_parts(P, N, V, material, lights, ambient, specular_model)
+    return (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])
+
+
+@njit(cache=True)
+def modulate(texel, base, extra):
+    """texel · base + extra: OpenGL's modulate with a separate specular colour (SPEC §5)."""
+    return (texel[0] * base[0] + extra[0], texel[1] * base[1] + extra[1],
+            texel[2] * base[2] + extra[2])
