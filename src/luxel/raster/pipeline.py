@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit, prange
 
 from .. import transforms as T
+from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
@@ -31,7 +32,7 @@ class Fragments:
     """The rasterizer's output, one entry per pixel (row 0 at the top).
 
     face: int32 (H, W), the scene face seen, −1 for none; depth: float32 (H, W), window
-    z in [0, 1], 1.0 for none; bary: float32 (H, W, 3), perspective-correct
+    z in [0, 1], 1.0 for none; bary: float64 (H, W, 3), perspective-correct
     barycentrics in that face; coverage: int32 (H, W), triangles covering the pixel
     before the depth test.
     """
@@ -89,19 +90,36 @@ def viewport_stage(clip, width, height):
     return _to_window(clip, T.viewport(width, height), 2.0 * GUARD_PIXELS)
 
 
-def rasterize(window, fixed, triangles, skip, width, height, cull_backfaces):
+def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
+    """What the alpha test needs per raster triangle and vertex: material int32 (T,) and
+    (u, v) float64 (N, 2) — the mesh's, and for clipped vertices Σ bk · uv of the source
+    face's corners."""
+    n_faces = len(draw.faces)
+    if not len(source):
+        return draw.face_material, draw.uvs
+    material = np.concatenate([draw.face_material, draw.face_material[source]])
+    pieces = faces_and_pieces[n_faces:] - n_vertices
+    vertex_face = np.empty(len(corner_bary), np.int64)
+    vertex_face[pieces.ravel()] = np.repeat(source, 3)
+    corner_uv = draw.uvs[draw.faces[vertex_face]]  # (K, 3, 2)
+    uv = np.concatenate([draw.uvs, np.einsum("kc,kcd->kd", corner_bary, corner_uv)])
+    return material, uv
+
+
+def rasterize(window, fixed, triangles, skip, width, height, cull_backfaces, tri_material,
+              materials, uv, textures):
     """Coverage, depth test and barycentrics of every triangle → (tri, depth, bary, coverage),
-    with ``tri`` indexing ``triangles``."""
+    with ``tri`` indexing ``triangles``; ``textures`` = (texels, table, n_levels, has_alpha)."""
     order, box = setup_triangles(fixed, triangles, skip, width, height, cull_backfaces)
     tiles_x = (width + TILE - 1) // TILE
     tiles_y = (height + TILE - 1) // TILE
     start, items = bin_triangles(order, box, tiles_x, tiles_y)
     tri = np.full((height, width), -1, np.int32)
     depth = np.ones((height, width), np.float32)
-    bary = np.zeros((height, width, 3), np.float32)
+    bary = np.zeros((height, width, 3), np.float64)  # float64: huge clipped faces keep exact positions
     coverage = np.zeros((height, width), np.int32)
     rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
-                    tri, depth, bary, coverage)
+                    tri, depth, bary, coverage, tri_material, materials, uv, *textures)
     return tri, depth, bary, coverage
 
 
@@ -131,11 +149,11 @@ def resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source):
     return tri, bary
 
 
-def shade(mode, fragments, draw, camera, specular_model, background):
+def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
     args = (draw.faces, draw.positions, draw.face_material, draw.materials, draw.lights,
             draw.ambient, camera, specular_model)
-    none = np.zeros((1, 3))
+    none = np.zeros((1, 6))
     face_colour = vertex_colour = none
     if mode in (FLAT, GOURAUD):
         visible = mark_visible(fragments.face, len(draw.faces))
@@ -144,10 +162,11 @@ def shade(mode, fragments, draw, camera, specular_model, background):
         else:
             vertex_colour = gouraud_colours(visible, draw.faces, draw.positions, draw.normals,
                                             *args[2:])
+    texels, table, n_levels, _ = textures
     return shade_fragments(mode, fragments.face, fragments.bary, draw.faces, draw.positions,
-                           draw.normals, draw.face_material, draw.materials, draw.lights,
-                           draw.ambient, camera, specular_model, face_colour, vertex_colour,
-                           background)
+                           draw.normals, draw.uvs, clip, draw.face_material, draw.materials,
+                           draw.lights, draw.ambient, camera, specular_model, face_colour,
+                           vertex_colour, texels, table, n_levels, background)
 
 
 def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background):
@@ -156,9 +175,14 @@ def render_raster(draw, camera, width, height, mode, specular_model, cull_backfa
     clip = vertex_stage(draw.positions, camera.projection_matrix(aspect) @ camera.view_matrix())
     vertices, triangles, skip, corner_bary, source = clip_stage(clip, draw.faces, width, height)
     window, fixed = viewport_stage(vertices, width, height)
+    textures = pack_textures(draw.textures)
+    textures += (np.array([t.has_alpha for t in draw.textures] or [False]),)
+    tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
     tri, depth, bary, coverage = rasterize(window, fixed, triangles, skip, width, height,
-                                           cull_backfaces)
+                                           cull_backfaces, tri_material, draw.materials, uv,
+                                           textures)
     face, bary = resolve(tri, bary, len(draw.faces), triangles, len(clip), corner_bary, source)
     fragments = Fragments(face, depth, bary, coverage)
-    color = shade(mode, fragments, draw, camera.pack(), specular_model, background)
+    color = shade(mode, fragments, draw, clip, camera.pack(), specular_model, textures,
+                  background)
     return color, fragments

@@ -27,6 +27,9 @@ so it uses λi directly.
 import numpy as np
 from numba import njit, prange
 
+from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
+from ..shading.textures import sample
+
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
 TILE = 64
@@ -115,9 +118,38 @@ def _edge_bias(dx, dy):
 
 
 @njit(cache=True)
+def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
+    """The alpha test (SPEC §5): True when the texel under this fragment has alpha < 0.5.
+
+    cutout = (material row, uv (N, 2), texels, table, n_levels). (u, v) is interpolated
+    perspective-correctly, u = Σ li qi ui / Σ li qi with qi = 1/wi; its screen
+    derivatives (for trilinear) follow from the constant ∂li/∂x = ai, ∂li/∂y = bi.
+    """
+    material, uv, texels, table, n_levels = cutout
+    u0, v0 = material_uv(material, uv[i0, 0], uv[i0, 1])
+    u1, v1 = material_uv(material, uv[i1, 0], uv[i1, 1])
+    u2, v2 = material_uv(material, uv[i2, 0], uv[i2, 1])
+    S = l0 * q0 + l1 * q1 + l2 * q2
+    u = (l0 * q0 * u0 + l1 * q1 * u1 + l2 * q2 * u2) / S
+    v = (l0 * q0 * v0 + l1 * q1 * v1 + l2 * q2 * v2) / S
+    a2, b2 = -a0 - a1, -b0 - b1
+    Sx = a0 * q0 + a1 * q1 + a2 * q2
+    Sy = b0 * q0 + b1 * q1 + b2 * q2
+    dudx = (a0 * q0 * u0 + a1 * q1 * u1 + a2 * q2 * u2 - u * Sx) / S
+    dvdx = (a0 * q0 * v0 + a1 * q1 * v1 + a2 * q2 * v2 - v * Sx) / S
+    dudy = (b0 * q0 * u0 + b1 * q1 * u1 + b2 * q2 * u2 - u * Sy) / S
+    dvdy = (b0 * q0 * v0 + b1 * q1 * v1 + b2 * q2 * v2 - v * Sy) / S
+    texel = sample(texels, table, n_levels, int(material[MAT_TEXTURE]), int(material[MAT_FILTER]),
+                   int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), u, v,
+                   dudx, dvdx, dudy, dvdy)
+    return texel[3] < 0.5
+
+
+@njit(cache=True)
 def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
-                        tri_id, depth, bary, coverage):
-    """Draw triangle ``t`` (corners ``tri``) into the pixels [bx0, bx1] x [by0, by1] (y up)."""
+                        tri_id, depth, bary, coverage, cutout, alpha_test):
+    """Draw triangle ``t`` (corners ``tri``) into the pixels [bx0, bx1] x [by0, by1] (y up);
+    with ``alpha_test``, fragments whose texel alpha is below 0.5 are discarded."""
     i0 = tri[0]
     i1 = tri[2] if flip else tri[1]
     i2 = tri[1] if flip else tri[2]
@@ -162,11 +194,17 @@ def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
         yc = j + 0.5
         for i in range(bx0, bx1 + 1):
             if (e0 | e1 | e2) >= 0:  # all three non-negative: covered
-                coverage[row, i] += 1
                 xc = i + 0.5
                 l0 = a0 * xc + b0 * yc + c0
                 l1 = a1 * xc + b1 * yc + c1
                 l2 = 1.0 - l0 - l1
+                if alpha_test and _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2,
+                                           a0, a1, b0, b1):
+                    e0 += e0_dx
+                    e1 += e1_dx
+                    e2 += e2_dx
+                    continue
+                coverage[row, i] += 1
                 z = np.float32(l0 * z0 + l1 * z1 + l2 * z2)
                 if z < depth[row, i]:
                     depth[row, i] = z
@@ -191,12 +229,15 @@ def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
 
 @njit(cache=True, parallel=True)
 def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, width, height,
-                    tri_id, depth, bary, coverage):
+                    tri_id, depth, bary, coverage, tri_material, materials, uv, texels, table,
+                    n_levels, texture_alpha):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel).
 
-    tri_id int32 (H, W), depth float32 (H, W), bary float32 (H, W, 3) and coverage
+    tri_id int32 (H, W), depth float32 (H, W), bary float64 (H, W, 3) and coverage
     int32 (H, W) (how many triangles covered the pixel, before the depth test) are
-    written in place.
+    written in place. A triangle whose material (tri_material (T,) into materials) has
+    a texture with alpha (texture_alpha (n_textures,) bool) is alpha-tested, with the
+    per-vertex uv (N, 2) and the packed textures.
     """
     n_tiles = start.shape[0] - 1
     for k in prange(n_tiles):
@@ -206,7 +247,11 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
         ty1 = min(ty0 + TILE, height) - 1
         for m in range(start[k], start[k + 1]):
             t = items[m]
+            material = materials[tri_material[t]]
+            tex = int(material[MAT_TEXTURE])
+            alpha_test = tex >= 0 and texture_alpha[tex]
             _rasterize_triangle(t, tris[t], order[t] == SWAPPED, fixed, window,
                                 max(box[t, 0], tx0), max(box[t, 1], ty0),
                                 min(box[t, 2], tx1), min(box[t, 3], ty1), height,
-                                tri_id, depth, bary, coverage)
+                                tri_id, depth, bary, coverage,
+                                (material, uv, texels, table, n_levels), alpha_test)

@@ -1,4 +1,4 @@
-"""Shading modes over the fragment buffer (SPEC §4), all calling shading.illumination.
+"""Shading modes over the fragment buffer (SPEC §4, §5), all calling shading.illumination.
 
 A fragment is (face, barycentrics b0, b1, b2 in that face). Each mode is a small
 function of one fragment:
@@ -11,12 +11,20 @@ function of one fragment:
 
 Per-face and per-vertex colours are computed only for faces that won a pixel, so
 every mode shades at most what is visible.
+
+Textures (SPEC §5) are sampled per pixel in every mode, and multiply the model's
+``base`` (ka Ia + diffuse) while the ``extra`` (emission + specular) is added after.
+Flat and Gouraud therefore keep base and extra apart per face / vertex, each
+clamped to [0, 1] as OpenGL clamps its primary and secondary colours; an untextured
+material keeps the single clamped sum (extra = 0).
 """
 
 import numpy as np
 from numba import njit, prange
 
-from ..shading.illumination import illuminate
+from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
+                                    illuminate_parts, material_uv, modulate)
+from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
 
 FLAT = 0
@@ -43,6 +51,18 @@ def _clamp01(c):
     return (min(max(c[0], 0.0), 1.0), min(max(c[1], 0.0), 1.0), min(max(c[2], 0.0), 1.0))
 
 
+@njit(cache=True)
+def _store_parts(out, i, material, base, extra):
+    """out[i] = clamped base and extra (textured), or the clamped sum and zeros (untextured)."""
+    if material[MAT_TEXTURE] >= 0:
+        b, e = _clamp01(base), _clamp01(extra)
+    else:
+        b = _clamp01((base[0] + extra[0], base[1] + extra[1], base[2] + extra[2]))
+        e = (0.0, 0.0, 0.0)
+    out[i, 0], out[i, 1], out[i, 2] = b
+    out[i, 3], out[i, 4], out[i, 5] = e
+
+
 @njit(cache=True, parallel=True)
 def mark_visible(face, n_faces):
     """bool (F,): the faces that own at least one pixel of face (H, W)."""
@@ -58,8 +78,9 @@ def mark_visible(face, n_faces):
 @njit(cache=True, parallel=True)
 def flat_colours(visible, faces, positions, face_material, materials, lights, ambient, camera,
                  specular_model):
-    """float64 (F, 3): eq. (26) at each visible face's centroid with its face normal, clamped."""
-    out = np.zeros((faces.shape[0], 3))
+    """float64 (F, 6): base and extra of eq. (26) at each visible face's centroid with its
+    face normal (see _store_parts)."""
+    out = np.zeros((faces.shape[0], 6))
     for f in prange(faces.shape[0]):
         if not visible[f]:
             continue
@@ -68,9 +89,10 @@ def flat_colours(visible, faces, positions, face_material, materials, lights, am
         c = _row3(positions, faces[f, 2])
         P = ((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0)
         N = normalize(cross(sub(b, a), sub(c, a)))
-        col = _clamp01(illuminate(P, N, view_vector(camera, P), materials[face_material[f]],
-                                  lights, ambient, specular_model))
-        out[f, 0], out[f, 1], out[f, 2] = col
+        material = materials[face_material[f]]
+        base, extra = illuminate_parts(P, N, view_vector(camera, P), material, lights, ambient,
+                                       specular_model)
+        _store_parts(out, f, material, base, extra)
     return out
 
 
@@ -88,57 +110,126 @@ def _vertex_materials(visible, faces, face_material, n_vertices):
 @njit(cache=True, parallel=True)
 def gouraud_colours(visible, faces, positions, normals, face_material, materials, lights, ambient,
                     camera, specular_model):
-    """float64 (V, 3): eq. (26) at each vertex of a visible face with its vertex normal, clamped."""
+    """float64 (V, 6): base and extra of eq. (26) at each vertex of a visible face, with its
+    vertex normal (see _store_parts)."""
     vm = _vertex_materials(visible, faces, face_material, positions.shape[0])
-    out = np.zeros((positions.shape[0], 3))
+    out = np.zeros((positions.shape[0], 6))
     for v in prange(positions.shape[0]):
         if vm[v] < 0:
             continue
         P = _row3(positions, v)
-        col = _clamp01(illuminate(P, _row3(normals, v), view_vector(camera, P), materials[vm[v]],
-                                  lights, ambient, specular_model))
-        out[v, 0], out[v, 1], out[v, 2] = col
+        material = materials[vm[v]]
+        base, extra = illuminate_parts(P, _row3(normals, v), view_vector(camera, P), material,
+                                       lights, ambient, specular_model)
+        _store_parts(out, v, material, base, extra)
     return out
 
 
 @njit(cache=True)
-def _interpolate(values, faces, f, b0, b1, b2):
-    """Σ bk · values[corner k of face f] for a (V, 3) array."""
+def _interpolate(values, faces, f, b0, b1, b2, first):
+    """Σ bk · values[corner k of face f, first:first + 3]."""
     i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
-    return (b0 * values[i, 0] + b1 * values[j, 0] + b2 * values[k, 0],
-            b0 * values[i, 1] + b1 * values[j, 1] + b2 * values[k, 1],
-            b0 * values[i, 2] + b1 * values[j, 2] + b2 * values[k, 2])
+    return (b0 * values[i, first] + b1 * values[j, first] + b2 * values[k, first],
+            b0 * values[i, first + 1] + b1 * values[j, first + 1] + b2 * values[k, first + 1],
+            b0 * values[i, first + 2] + b1 * values[j, first + 2] + b2 * values[k, first + 2])
 
 
 @njit(cache=True)
-def shade_phong(f, b0, b1, b2, faces, positions, normals, face_material, materials, lights, ambient,
-                camera, specular_model):
-    """eq. (26) at one pixel, with the interpolated, renormalised normal."""
-    P = _interpolate(positions, faces, f, b0, b1, b2)
-    N = normalize(_interpolate(normals, faces, f, b0, b1, b2))
-    return illuminate(P, N, view_vector(camera, P), materials[face_material[f]], lights, ambient,
-                      specular_model)
+def texture_at(f, b0, b1, b2, x, y, faces, uvs, clip, material, texels, table, n_levels, screen):
+    """The texel colour (r, g, b, a) seen at pixel centre (x, y) (window, y up) in face f.
+
+    For trilinear filtering, the screen-space derivatives of (u, v) are analytic: with
+    M the 3x3 of the face's clip-space (x, y, w) columns, the perspective-correct
+    barycentrics at NDC point p are c / Σc with c = M⁻¹ (px, py, 1) (homogeneous
+    rasterization, valid even for faces that cross the camera plane), so
+    ∂b/∂px = (M⁻¹[:, 0] − b Σ M⁻¹[:, 0]) / Σc, and likewise for py.
+    """
+    i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
+    u0, v0 = material_uv(material, uvs[i, 0], uvs[i, 1])
+    u1, v1 = material_uv(material, uvs[j, 0], uvs[j, 1])
+    u2, v2 = material_uv(material, uvs[k, 0], uvs[k, 1])
+    u = b0 * u0 + b1 * u1 + b2 * u2
+    v = b0 * v0 + b1 * v1 + b2 * v2
+    filt = int(material[MAT_FILTER])
+    dudx = dvdx = dudy = dvdy = 0.0
+    if filt == FILTER_TRILINEAR:
+        # M = [[x_i], [y_i], [w_i]] for corners i, j, k; its inverse by cofactors.
+        a, b, c = clip[i, 0], clip[j, 0], clip[k, 0]
+        d, e, g = clip[i, 1], clip[j, 1], clip[k, 1]
+        p, q, r = clip[i, 3], clip[j, 3], clip[k, 3]
+        c00, c01, c02 = e * r - g * q, g * p - d * r, d * q - e * p
+        det = a * c00 + b * c01 + c * c02
+        if det != 0.0:
+            # Rows of M⁻¹ (times det): row m gives barycentric m.
+            m00, m01, m02 = c00, c * q - b * r, b * g - c * e
+            m10, m11, m12 = c01, a * r - c * p, c * d - a * g
+            m20, m21, m22 = c02, b * p - a * q, a * e - b * d
+            px = 2.0 * x / screen[0] - 1.0
+            py = 2.0 * y / screen[1] - 1.0
+            s0 = m00 * px + m01 * py + m02
+            s1 = m10 * px + m11 * py + m12
+            s2 = m20 * px + m21 * py + m22
+            s = s0 + s1 + s2
+            if s != 0.0:
+                h0, h1, h2 = s0 / s, s1 / s, s2 / s
+                sx = m00 + m10 + m20
+                sy = m01 + m11 + m21
+                kx = 2.0 / (screen[0] * s)  # d(px)/dx = 2 / W
+                ky = 2.0 / (screen[1] * s)
+                d0x, d1x, d2x = (m00 - h0 * sx) * kx, (m10 - h1 * sx) * kx, (m20 - h2 * sx) * kx
+                d0y, d1y, d2y = (m01 - h0 * sy) * ky, (m11 - h1 * sy) * ky, (m21 - h2 * sy) * ky
+                dudx, dvdx = d0x * u0 + d1x * u1 + d2x * u2, d0x * v0 + d1x * v1 + d2x * v2
+                dudy, dvdy = d0y * u0 + d1y * u1 + d2y * u2, d0y * v0 + d1y * v1 + d2y * v2
+    return sample(texels, table, n_levels, int(material[MAT_TEXTURE]), filt,
+                  int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), u, v,
+                  dudx, dvdx, dudy, dvdy)
+
+
+@njit(cache=True)
+def shade_phong(f, b0, b1, b2, faces, positions, normals, material, lights, ambient, camera,
+                specular_model):
+    """(base, extra) of eq. (26) at one pixel, with the interpolated, renormalised normal."""
+    P = _interpolate(positions, faces, f, b0, b1, b2, 0)
+    N = normalize(_interpolate(normals, faces, f, b0, b1, b2, 0))
+    return illuminate_parts(P, N, view_vector(camera, P), material, lights, ambient,
+                            specular_model)
 
 
 @njit(cache=True, parallel=True)
-def shade_fragments(mode, face, bary, faces, positions, normals, face_material, materials, lights,
-                    ambient, camera, specular_model, face_colour, vertex_colour, background):
-    """float32 (H, W, 3) colours in [0, 1] of the fragment buffer, in shading ``mode``."""
+def shade_fragments(mode, face, bary, faces, positions, normals, uvs, clip, face_material,
+                    materials, lights, ambient, camera, specular_model, face_colour,
+                    vertex_colour, texels, table, n_levels, background):
+    """float32 (H, W, 3) colours in [0, 1] of the fragment buffer, in shading ``mode``.
+
+    face_colour (F, 6) for flat and vertex_colour (V, 6) for Gouraud hold base and extra;
+    clip (V, 4) are the vertices' clip coordinates (for texture derivatives).
+    """
     H, W = face.shape
+    screen = (float(W), float(H))
     color = np.empty((H, W, 3), np.float32)
     for r in prange(H):
         for c in range(W):
             f = face[r, c]
             if f < 0:
                 col = (background[0], background[1], background[2])
-            elif mode == FLAT:
-                col = (face_colour[f, 0], face_colour[f, 1], face_colour[f, 2])
-            elif mode == GOURAUD:
-                col = _interpolate(vertex_colour, faces, f, bary[r, c, 0], bary[r, c, 1], bary[r, c, 2])
             else:
-                col = shade_phong(f, bary[r, c, 0], bary[r, c, 1], bary[r, c, 2], faces, positions,
-                                  normals, face_material, materials, lights, ambient, camera,
-                                  specular_model)
+                b0, b1, b2 = bary[r, c, 0], bary[r, c, 1], bary[r, c, 2]
+                material = materials[face_material[f]]
+                if mode == FLAT:
+                    base = (face_colour[f, 0], face_colour[f, 1], face_colour[f, 2])
+                    extra = (face_colour[f, 3], face_colour[f, 4], face_colour[f, 5])
+                elif mode == GOURAUD:
+                    base = _interpolate(vertex_colour, faces, f, b0, b1, b2, 0)
+                    extra = _interpolate(vertex_colour, faces, f, b0, b1, b2, 3)
+                else:
+                    base, extra = shade_phong(f, b0, b1, b2, faces, positions, normals, material,
+                                              lights, ambient, camera, specular_model)
+                if material[MAT_TEXTURE] >= 0:
+                    texel = texture_at(f, b0, b1, b2, c + 0.5, H - r - 0.5, faces, uvs, clip,
+                                       material, texels, table, n_levels, screen)
+                    col = modulate(texel, base, extra)
+                else:
+                    col = (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])
             col = _clamp01(col)
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
     return color

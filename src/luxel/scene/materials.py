@@ -1,59 +1,97 @@
-"""Materials: the reflectances of the illumination model (SPEC §3)."""
-
-from dataclasses import dataclass, field
+"""Materials: the reflectances of the illumination model (SPEC §3) and their texture (SPEC §5)."""
 
 import numpy as np
 
 from .. import _check
+from .. import transforms as T
+from ..errors import LuxelError
 from ..shading import illumination as il
+from ..shading import textures as tx
 
 
-@dataclass(frozen=True, init=False)
+def _wrap_modes(value):
+    """("repeat"|"clamp"|"mirror") for both s and t, or a pair (s, t) -> (code_s, code_t)."""
+    pair = (value, value) if isinstance(value, str) else tuple(value)
+    if len(pair) != 2:
+        raise LuxelError(f"Material: texture_wrap must be a mode or a pair (s, t), got {value!r}")
+    for mode in pair:
+        if mode not in tx.WRAP_MODES:
+            raise LuxelError(f"Material: unknown texture_wrap {mode!r}; choose one of "
+                             + ", ".join(repr(m) for m in tx.WRAP_MODES))
+    return pair
+
+
 class Material:
-    """ka, kd, ks, n and emission, per RGB channel (SPEC §3, eq. 20-26).
+    """ka, kd, ks, n and emission, per RGB channel (SPEC §3, eq. 20-26), and an optional texture.
 
     ``ambient`` (ka) defaults to ``diffuse`` (kd), as the notes say is common. Colours
     take three numbers or one grey level.
+
+    A ``texture`` (``lx.Texture``) multiplies ka and kd by the texel colour (OpenGL's
+    modulate); emission and the specular term are added after, untextured (SPEC §5).
+    Texels with alpha below 0.5 are cut out. ``texture_wrap`` is "repeat", "clamp" or
+    "mirror" (or a pair for s and t), ``texture_filter`` "nearest", "bilinear" or
+    "trilinear" (mipmapped). The mesh's (u, v) are first mapped by
+    uv' = uv_offset + R(uv_rotation) · diag(uv_scale) · uv, for tiling.
     """
 
-    ambient: np.ndarray = field(repr=False)
-    diffuse: np.ndarray = field(repr=False)
-    specular: np.ndarray = field(repr=False)
-    shininess: float
-    emission: np.ndarray = field(repr=False)
-
     def __init__(self, ambient=None, diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
-                 shininess=32.0, emission=(0.0, 0.0, 0.0)):
-        kd = _check.colour("Material", "diffuse", diffuse)
-        ka = kd if ambient is None else _check.colour("Material", "ambient", ambient)
-        set_ = object.__setattr__
-        set_(self, "diffuse", kd)
-        set_(self, "ambient", ka)
-        set_(self, "specular", _check.colour("Material", "specular", specular))
-        set_(self, "shininess", _check.number("Material", "shininess", shininess, low=0.0))
-        set_(self, "emission", _check.colour("Material", "emission", emission))
+                 shininess=32.0, emission=(0.0, 0.0, 0.0), texture=None, texture_wrap="repeat",
+                 texture_filter="trilinear", uv_scale=(1.0, 1.0), uv_offset=(0.0, 0.0),
+                 uv_rotation=0.0):
+        self.diffuse = _check.colour("Material", "diffuse", diffuse)
+        self.ambient = self.diffuse if ambient is None else _check.colour("Material", "ambient", ambient)
+        self.specular = _check.colour("Material", "specular", specular)
+        self.shininess = _check.number("Material", "shininess", shininess, low=0.0)
+        self.emission = _check.colour("Material", "emission", emission)
+        if texture is not None and not isinstance(texture, tx.Texture):
+            raise LuxelError(f"Material: texture must be a luxel Texture (lx.Texture.load(path)), "
+                             f"got {type(texture).__name__}")
+        self.texture = texture
+        self.texture_wrap = _wrap_modes(texture_wrap)
+        if texture_filter not in tx.FILTERS:
+            raise LuxelError(f"Material: unknown texture_filter {texture_filter!r}; choose one of "
+                             + ", ".join(repr(m) for m in tx.FILTERS))
+        self.texture_filter = texture_filter
+        self.uv_scale = _check.vector("Material", "uv_scale", np.broadcast_to(uv_scale, 2), size=2)
+        self.uv_offset = _check.vector("Material", "uv_offset", uv_offset, size=2)
+        self.uv_rotation = _check.number("Material", "uv_rotation", uv_rotation)
 
-    def pack(self):
-        """The float64[MATERIAL_SIZE] row the kernels read (layout in shading.illumination)."""
+    @property
+    def uv_matrix(self):
+        """The 3x3 2D homogeneous map of (u, v): T(offset) R(rotation) S(scale), eq. (1)-(7)."""
+        return (T.translate2d(*self.uv_offset) @ T.rotate2d(self.uv_rotation)
+                @ T.scale2d(*self.uv_scale))
+
+    def pack(self, texture_index=-1):
+        """The float64[MATERIAL_SIZE] row the kernels read (layout in shading.illumination);
+        ``texture_index`` is this material's texture in the renderer's packed texture list."""
         row = np.zeros(il.MATERIAL_SIZE)
         row[il.MAT_KA:il.MAT_KA + 3] = self.ambient
         row[il.MAT_KD:il.MAT_KD + 3] = self.diffuse
         row[il.MAT_KS:il.MAT_KS + 3] = self.specular
         row[il.MAT_EMISSION:il.MAT_EMISSION + 3] = self.emission
         row[il.MAT_SHININESS] = self.shininess
+        row[il.MAT_TEXTURE] = texture_index if self.texture is not None else -1
+        row[il.MAT_WRAP_S] = tx.WRAP_MODES[self.texture_wrap[0]]
+        row[il.MAT_WRAP_T] = tx.WRAP_MODES[self.texture_wrap[1]]
+        row[il.MAT_FILTER] = tx.FILTERS[self.texture_filter]
+        row[il.MAT_UV:il.MAT_UV + 6] = self.uv_matrix[:2].ravel()
         return row
 
     def __repr__(self):
         f = lambda a: "(" + ", ".join(f"{x:g}" for x in a) + ")"  # noqa: E731
+        texture = f", texture={self.texture.name!r}" if self.texture is not None else ""
         return (f"Material(ambient={f(self.ambient)}, diffuse={f(self.diffuse)}, "
                 f"specular={f(self.specular)}, shininess={self.shininess:g}, "
-                f"emission={f(self.emission)})")
+                f"emission={f(self.emission)}{texture})")
 
     def __eq__(self, other):
-        return isinstance(other, Material) and np.array_equal(self.pack(), other.pack())
+        return (isinstance(other, Material) and self.texture is other.texture
+                and np.array_equal(self.pack(), other.pack()))
 
     def __hash__(self):
-        return hash(self.pack().tobytes())
+        return hash((self.pack().tobytes(), id(self.texture)))
 
 
 DEFAULT_MATERIAL = Material()

@@ -90,7 +90,8 @@ class DrawList:
 
     positions, normals: float64 (V, 3); uvs: float64 (V, 2) (zeros where a mesh has none);
     faces: int32 (F, 3) into the vertex arrays; face_material: int32 (F,) into
-    materials, float64 (M, MATERIAL_SIZE); lights: float64 (L, LIGHT_SIZE); ambient: (3,).
+    materials, float64 (M, MATERIAL_SIZE); lights: float64 (L, LIGHT_SIZE); ambient: (3,);
+    textures: the Textures the materials' MAT_TEXTURE entries index.
     """
 
     positions: np.ndarray
@@ -101,6 +102,7 @@ class DrawList:
     materials: np.ndarray
     lights: np.ndarray
     ambient: np.ndarray
+    textures: list
 
 
 class Scene:
@@ -149,30 +151,34 @@ class Scene:
 
     def flatten(self):
         """One world-space DrawList of every mesh in the graph."""
-        materials, material_index = [], {}
+        materials, material_index, textures, texture_index = [], {}, [], {}
         positions, normals, uvs, faces, face_material = [], [], [], [], []
         base = 0
         for node, M, material in self.nodes():
             mesh = node.mesh
-            key = id(material)
-            if key not in material_index:
-                material_index[key] = len(materials)
-                materials.append(material.pack())
+            if id(material) not in material_index:
+                material_index[id(material)] = len(materials)
+                tex = material.texture
+                if tex is not None and id(tex) not in texture_index:
+                    texture_index[id(tex)] = len(textures)
+                    textures.append(tex)
+                materials.append(material.pack(texture_index.get(id(tex), -1)))
             positions.append(_transform_points(M, mesh.positions))
             normals.append(_transform_normals(M, mesh.normals))
             uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
             # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
             corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
             faces.append(corners + base)
-            face_material.append(np.full(len(mesh.faces), material_index[key], np.int32))
+            face_material.append(np.full(len(mesh.faces), material_index[id(material)], np.int32))
             base += mesh.vertex_count
         if not positions:
             return DrawList(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)),
                             np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
-                            np.stack([DEFAULT_MATERIAL.pack()]), pack_lights(self.lights), self.ambient)
+                            np.stack([DEFAULT_MATERIAL.pack()]), pack_lights(self.lights),
+                            self.ambient, [])
         return DrawList(np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
                         np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
-                        np.stack(materials), pack_lights(self.lights), self.ambient)
+                        np.stack(materials), pack_lights(self.lights), self.ambient, textures)
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"

@@ -21,7 +21,12 @@ MAT_KD = 3          # kd, diffuse reflectance (3)
 MAT_KS = 6          # ks, specular reflectance (3)
 MAT_EMISSION = 9    # emitted colour (3)
 MAT_SHININESS = 12  # n, the Phong exponent (1)
-MATERIAL_SIZE = 13
+MAT_TEXTURE = 13    # index into the packed textures, −1 for none (SPEC §5)
+MAT_WRAP_S = 14     # textures.WRAP_* for u
+MAT_WRAP_T = 15     # textures.WRAP_* for v
+MAT_FILTER = 16     # textures.FILTER_*
+MAT_UV = 17         # the top two rows of the 3x3 (u, v) transform, row-major (6)
+MATERIAL_SIZE = 23
 
 # Packed light row (float64[LIGHT_SIZE]).
 LIGHT_TYPE = 0          # one of POINT, DIRECTIONAL, SPOT
@@ -40,6 +45,14 @@ SPOT = 2
 # Specular models, chosen at run time.
 SPECULAR_PHONG = 0
 SPECULAR_BLINN = 1
+
+
+@njit(cache=True)
+def material_uv(material, u, v):
+    """(u, v) through the material's 2D texture transform (rows MAT_UV: offset, rotation, scale)."""
+    m = MAT_UV
+    return (material[m] * u + material[m + 1] * v + material[m + 2],
+            material[m + 3] * u + material[m + 4] * v + material[m + 5])
 
 
 @njit(cache=True)
