@@ -20,11 +20,12 @@ from .scene.camera import Camera, OrthographicCamera
 from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
 from .scene.materials import Material
 from .scene.scene import DrawList, Node, Scene
+from .shading.textures import Texture
 
 __version__ = "0.1.0"
 
 __all__ = [
     "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light", "LuxelError",
     "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene", "SpotLight",
-    "primitives", "render", "transforms",
+    "Texture", "primitives", "render", "transforms",
 ]
