@@ -58,6 +58,27 @@ def time_render(scene, camera, width, height, mode, repeats):
     return statistics.median(times)
 
 
+def texture_costs(repeats, size):
+    """A tiled floor receding to the horizon (every pixel below it textured) and Spot the cow
+    with its texture: Phong untextured vs each texture filter."""
+    width, height = size
+    texture = (lx.Texture.load(DATA / "spot/spot_texture.png") if (DATA / "spot").exists()
+               else lx.Texture.checker(squares=16, texels_per_square=64))
+    floor = lx.primitives.plane(width=400, depth=400)
+    camera = lx.Camera(eye=(0, 1.5, 3), target=(0, 0.5, -4), fovy=np.radians(60), near=0.05, far=500)
+    cells = []
+    for filt in (None, "nearest", "bilinear", "trilinear"):
+        scene = lx.Scene(ambient=(0.2, 0.2, 0.2))
+        options = {} if filt is None else dict(texture=texture, texture_filter=filt)
+        scene.add(floor, lx.Material(diffuse=1, specular=0.3, shininess=20, uv_scale=(100, 100),
+                                     **options))
+        scene.add_light(lx.PointLight(position=(0, 5, 0), intensity=(8, 8, 8)))
+        cells.append(time_render(scene, camera, width, height, "phong", repeats))
+    print(f"textured floor {width}x{height}, phong: untextured {cells[0]:.1f} ms | nearest "
+          f"{cells[1]:.1f} | bilinear {cells[2]:.1f} | trilinear {cells[3]:.1f} ms "
+          f"(trilinear / untextured = {cells[3] / cells[0]:.2f}x)")
+
+
 FIRST_CALL = textwrap.dedent("""
     import time
     t = time.perf_counter()
@@ -102,6 +123,7 @@ def main():
             cells = [time_render(scene, camera, width, height, m, repeats) for m in MODES]
             print(f"{name:<14}{mesh.triangle_count:>10,}{f'{width}x{height}':>11}"
                   + "".join(f"{c:>12.1f}" for c in cells))
+    texture_costs(repeats, sizes[-1])
     with tempfile.TemporaryDirectory() as cache:
         cold = first_call_seconds(cache)
         warm = first_call_seconds(cache)

@@ -241,7 +241,7 @@ def _downsample(level):
         a = 0.5 * (a[:, 0:n:2] + a[:, 1:n:2])
     if h > 1:
         n = 2 * (h // 2)
-        a = 0.5 * (a[h-n::2] + a[h-n+1::2])
+        a = 0.5 * (a[0:n:2] + a[1:n:2])
     return np.ascontiguousarray(a, dtype=np.float32)
 
 
