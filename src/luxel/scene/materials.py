@@ -33,12 +33,17 @@ class Material:
     "mirror" (or a pair for s and t), ``texture_filter`` "nearest", "bilinear" or
     "trilinear" (mipmapped). The mesh's (u, v) are first mapped by
     uv' = uv_offset + R(uv_rotation) · diag(uv_scale) · uv, for tiling.
+
+    For the ray tracer (SPEC §6): ``reflectivity`` kr and ``transparency`` kt weight the
+    mirror and refracted rays per channel, and ``ior`` is the index of refraction inside
+    the object (η = 1/ior entering, ior leaving). The rasterizer ignores all three.
     """
 
     def __init__(self, ambient=None, diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
                  shininess=32.0, emission=(0.0, 0.0, 0.0), texture=None, texture_wrap="repeat",
                  texture_filter="trilinear", uv_scale=(1.0, 1.0), uv_offset=(0.0, 0.0),
-                 uv_rotation=0.0):
+                 uv_rotation=0.0, reflectivity=(0.0, 0.0, 0.0), transparency=(0.0, 0.0, 0.0),
+                 ior=1.0):
         self.diffuse = _check.colour("Material", "diffuse", diffuse)
         self.ambient = self.diffuse if ambient is None else _check.colour("Material", "ambient", ambient)
         self.specular = _check.colour("Material", "specular", specular)
@@ -56,6 +61,9 @@ class Material:
         self.uv_scale = _check.vector("Material", "uv_scale", np.broadcast_to(uv_scale, 2), size=2)
         self.uv_offset = _check.vector("Material", "uv_offset", uv_offset, size=2)
         self.uv_rotation = _check.number("Material", "uv_rotation", uv_rotation)
+        self.reflectivity = _check.colour("Material", "reflectivity", reflectivity)
+        self.transparency = _check.colour("Material", "transparency", transparency)
+        self.ior = _check.number("Material", "ior", ior, low=0.0, low_open=True)
 
     @property
     def uv_matrix(self):
@@ -77,6 +85,9 @@ class Material:
         row[il.MAT_WRAP_T] = tx.WRAP_MODES[self.texture_wrap[1]]
         row[il.MAT_FILTER] = tx.FILTERS[self.texture_filter]
         row[il.MAT_UV:il.MAT_UV + 6] = self.uv_matrix[:2].ravel()
+        row[il.MAT_REFLECTIVITY:il.MAT_REFLECTIVITY + 3] = self.reflectivity
+        row[il.MAT_TRANSPARENCY:il.MAT_TRANSPARENCY + 3] = self.transparency
+        row[il.MAT_IOR] = self.ior
         return row
 
     def __repr__(self):

@@ -26,7 +26,10 @@ MAT_WRAP_S = 14     # textures.WRAP_* for u
 MAT_WRAP_T = 15     # textures.WRAP_* for v
 MAT_FILTER = 16     # textures.FILTER_*
 MAT_UV = 17         # the top two rows of the 3x3 (u, v) transform, row-major (6)
-MATERIAL_SIZE = 23
+MAT_REFLECTIVITY = 23  # kr, mirror weight per channel (3); ray tracer (SPEC §6)
+MAT_TRANSPARENCY = 26  # kt, refracted weight per channel (3); ray tracer
+MAT_IOR = 29           # index of refraction of the material's inside (η of eq. 27)
+MATERIAL_SIZE = 30
 
 # Packed light row (float64[LIGHT_SIZE]).
 LIGHT_TYPE = 0          # one of POINT, DIRECTIONAL, SPOT
