@@ -2,6 +2,8 @@
 
     luxel demo -o demo.png                 # flat | Gouraud | Phong, side by side
     luxel demo --shading phong -o p.png    # one mode, one plain image
+    luxel render scene.yaml -o out.png     # a scene file (luxel.scene.files), one image
+    luxel info scene.yaml [--json]         # what a scene file holds; a quick validator
 
 ``main`` is a click group: a new command is one more ``@main.command()`` function.
 Errors the user can fix — a ``LuxelError``, a bad option value, a file that cannot be
@@ -188,6 +190,526 @@ def demo(output, width, height, specular, srgb, shading):
     h, w = pixels.shape[:2]
     click.echo(f"wrote {output} ({w}x{h}, {what}) in {seconds:.2f} s")
 
+
+# ================================================================ scene files
+
+#: The field of view and viewing direction of the camera `auto_camera` makes for a scene
+#: file with no camera: from the front (+z), a little to the right and above.
+AUTO_FOVY_DEGREES = 40.0
+AUTO_DIRECTION = (0.45, 0.5, 1.0)
+
+
+def _fmt(x):
+    """A number for people: up to 4 significant digits, no '-0'."""
+    text = f"{float(x):.4g}"
+    return "0" if text in ("-0", "0") else text
+
+
+def _vec(v):
+    return "(" + ", ".join(_fmt(x) for x in v) + ")"
+
+
+def _plain_list(v):
+    return [float(x) for x in v]
+
+
+def _load_scene(path):
+    """The Scene in the file at `path`; any problem is the file reader's own one-line
+    LuxelError (``file:line:col: path: what``), which the group prints as it is."""
+    from .scene.scene import Scene
+
+    return Scene.from_file(path)
+
+
+def _drawn_nodes(scene):
+    """[(path, node, world matrix, material, inherited)] for every node with a mesh, in
+    drawing order (as ``Scene.flatten`` walks the graph: parent @ child, the material
+    inherited from the nearest ancestor that gives one). ``path`` names the node in the
+    graph: node names joined by '/', ``[i]`` for an unnamed node (its index among its
+    parent's children). ``inherited`` is None for a node whose material is its own,
+    'parent' when it comes from an ancestor, 'default' when no node on the way gives one."""
+    from .scene.materials import DEFAULT_MATERIAL
+
+    out = []
+
+    def walk(node, parent_path, index, world, material, source):
+        world = world @ node.transform
+        label = node.name if node.name else f"[{index}]"
+        path = f"{parent_path}/{label}" if parent_path else label
+        if node.material is not None:
+            material, source = node.material, None
+        elif source is None:
+            source = "parent"
+        if node.mesh is not None:
+            out.append((path, node, world, material, source))
+        for i, child in enumerate(node.children):
+            walk(child, path, i, world, material, source)
+
+    root = scene.root
+    world = root.transform
+    material = root.material or DEFAULT_MATERIAL
+    source = None if root.material is not None else "default"
+    if root.mesh is not None:
+        out.append(("root", root, world, material, source))
+    for i, child in enumerate(root.children):
+        walk(child, "", i, world, material, source)
+    return out
+
+
+def _world_bounds(drawn):
+    """(min, max) of every drawn vertex in world space, or None when nothing is drawn."""
+    import numpy as np
+
+    lo = np.full(3, np.inf)
+    hi = np.full(3, -np.inf)
+    for _, node, M, _, _ in drawn:
+        p = node.mesh.positions @ M[:3, :3].T + M[:3, 3]
+        if M[3, 0] != 0 or M[3, 1] != 0 or M[3, 2] != 0 or M[3, 3] != 1:   # not affine
+            from . import transforms as T
+            p = T.apply(M, node.mesh.positions)
+        lo = np.minimum(lo, p.min(axis=0))
+        hi = np.maximum(hi, p.max(axis=0))
+    return None if not drawn else (lo, hi)
+
+
+def auto_camera(scene):
+    """The camera ``luxel render`` uses for a scene file that has none: a perspective
+    camera (fovy AUTO_FOVY_DEGREES) looking at the centre of the scene's world bounding
+    box from the front, a little right and above (AUTO_DIRECTION), far enough away that
+    the box's bounding sphere fits the picture's height. None when nothing is drawn."""
+    import math
+
+    import numpy as np
+
+    from .scene.camera import Camera
+
+    bounds = _world_bounds(_drawn_nodes(scene))
+    if bounds is None:
+        return None
+    lo, hi = bounds
+    centre = (lo + hi) / 2
+    radius = float(np.linalg.norm(hi - lo)) / 2
+    if not radius > 0:
+        radius = 1.0
+    fovy = math.radians(AUTO_FOVY_DEGREES)
+    distance = 1.1 * radius / math.sin(fovy / 2)
+    direction = np.asarray(AUTO_DIRECTION, dtype=float)
+    eye = centre + distance * direction / np.linalg.norm(direction)
+    near = max(distance - 1.5 * radius, distance * 1e-3)
+    return Camera(eye=eye, target=centre, up=(0, 1, 0), fovy=fovy, near=near,
+                  far=distance + 2 * radius)
+
+
+def pick_camera(scene, label, name=None):
+    """(name, camera): ``scene.cameras[name]``, by default the first one; for a scene
+    with no camera, ("auto", auto_camera(scene)). LuxelError when `name` is unknown (with
+    the available names and a did-you-mean), or when there is no camera and nothing to
+    frame."""
+    import difflib
+
+    cameras = scene.cameras
+    if name is not None:
+        if name in cameras:
+            return name, cameras[name]
+        if not cameras:
+            raise LuxelError(f"{label}: no camera {name!r}: the file defines no cameras "
+                             f"(without --camera, luxel frames the whole scene)")
+        names = list(cameras)
+        match = difflib.get_close_matches(name, names, n=1, cutoff=0.6)
+        hint = f"; did you mean {match[0]!r}?" if match else ""
+        raise LuxelError(f"{label}: no camera {name!r}{hint} (cameras in the file: "
+                         f"{', '.join(names)})")
+    if cameras:
+        first = next(iter(cameras))
+        return first, cameras[first]
+    camera = auto_camera(scene)
+    if camera is None:
+        raise LuxelError(f"{label}: no camera, and no meshes to frame one around "
+                         f"(add a 'camera:' section)")
+    return "auto", camera
+
+
+def _camera_info(name, camera, default):
+    info = {"name": name, "default": default,
+            "type": "orthographic" if camera.orthographic else "perspective",
+            "eye": _plain_list(camera.eye), "target": _plain_list(camera.target),
+            "up": _plain_list(camera.up)}
+    if camera.orthographic:
+        info["height"] = float(camera.height)
+    else:
+        import math
+        info["fovy_degrees"] = math.degrees(camera.fovy)
+    info["near"], info["far"] = float(camera.near), float(camera.far)
+    return info
+
+
+def _light_info(light):
+    import math
+
+    from .scene.lights import LIGHT_TYPES
+
+    kind = next((n for n, cls in LIGHT_TYPES.items() if type(light) is cls),
+                type(light).__name__)
+    info = {"type": kind}
+    if hasattr(light, "position"):
+        info["position"] = _plain_list(light.position)
+    if hasattr(light, "direction"):
+        info["direction"] = _plain_list(light.direction)
+    info["intensity"] = _plain_list(light.intensity)
+    if hasattr(light, "cutoff"):
+        info["cutoff_degrees"] = math.degrees(light.cutoff)
+        info["exponent"] = float(light.exponent)
+    if hasattr(light, "attenuation"):
+        kc, kl, kq = (float(x) for x in light.attenuation)
+        info["attenuation"] = {"d0": kc} if (kl, kq) == (1.0, 0.0) else \
+            {"kc": kc, "kl": kl, "kq": kq}
+    return info
+
+
+def _material_info(material):
+    info = {"ambient": _plain_list(material.ambient), "diffuse": _plain_list(material.diffuse),
+            "specular": _plain_list(material.specular), "shininess": float(material.shininess),
+            "emission": _plain_list(material.emission)}
+    if getattr(material, "texture", None) is not None:
+        info["textured"] = True
+    for extra in ("reflectivity", "transparency"):       # the ray tracer's, when there
+        value = getattr(material, extra, None)
+        if value is not None and any(value):
+            info[extra] = _plain_list(value)
+    return info
+
+
+def _material_names(label, scene):
+    """({id(Material): name}, [names in the file's materials: section]), best effort.
+
+    A Scene keeps no material names, so the file's text is read again (YAML safe
+    loading) and its nodes are walked beside the loaded graph, in the order the reader
+    builds it (children, then an `instance:` target last); the reader shares one
+    Material object per name, so each object gets its name. ({}, []) if anything does
+    not match up.
+    """
+    import yaml
+
+    from .scene import files
+
+    try:
+        loader = getattr(files, "_Loader", yaml.SafeLoader)
+        with open(label, encoding="utf-8-sig") as fh:
+            data = yaml.load(fh, Loader=loader)  # noqa: S506 (a safe loader)
+        named = {}
+
+        def index(specs):
+            for spec in specs or []:
+                if spec.get("name") is not None:
+                    named.setdefault(spec["name"], spec)
+                index(spec.get("children"))
+
+        index(data.get("nodes"))
+        names = {}
+
+        def walk(spec, node, depth=0):
+            if depth > 1000:
+                return
+            if set(spec) == {"instance"}:
+                spec = named[spec["instance"]]
+            if spec.get("material") is not None and node.material is not None:
+                names.setdefault(id(node.material), str(spec["material"]))
+            children = list(spec.get("children") or [])
+            if spec.get("instance") is not None:
+                children.append(named[spec["instance"]])
+            for child_spec, child in zip(children, node.children):
+                walk(child_spec, child, depth + 1)
+
+        for spec, node in zip(data.get("nodes") or [], scene.root.children):
+            walk(spec, node)
+        return names, [str(k) for k in (data.get("materials") or {})]
+    except Exception:  # noqa: BLE001 — names are a nicety; the scene itself loaded fine
+        return {}, []
+
+
+def _mesh_source(mesh):
+    source = getattr(mesh, "source", None) or {}
+    if "primitive" in source:
+        args = ", ".join(f"{k}={_fmt(v) if isinstance(v, float) else v}"
+                         for k, v in source.items() if k != "primitive")
+        return f"{source['primitive']}({args})"
+    if "file" in source:
+        return f"file {source['file']}"
+    return "inline arrays"
+
+
+def describe_scene(scene, label):
+    """What a loaded scene file holds, as plain data (what ``luxel info --json`` prints)."""
+    drawn = _drawn_nodes(scene)
+    names, defined = _material_names(label, scene)
+    used = {}                                 # name -> Material, as the nodes use them
+    meshes, seen = [], set()
+    nodes = []
+    for path, node, _, material, inherited in drawn:
+        mesh = node.mesh
+        if id(mesh) not in seen:
+            seen.add(id(mesh))
+            meshes.append({"name": mesh.name, "source": _mesh_source(mesh),
+                           "triangles": mesh.triangle_count, "vertices": mesh.vertex_count})
+        name = names.get(id(material))
+        if name is not None:
+            used.setdefault(name, material)
+        nodes.append({"path": path, "mesh": mesh.name, "triangles": mesh.triangle_count,
+                      "vertices": mesh.vertex_count,
+                      "material": "(default)" if inherited == "default" else
+                      (name or "(unnamed)"),
+                      "material_inherited": inherited == "parent"})
+    materials = []
+    for name in defined or list(used):
+        if name in used:
+            materials.append({"name": name, "used": True, **_material_info(used[name])})
+        else:
+            materials.append({"name": name, "used": False})
+    cameras = [_camera_info(n, c, i == 0) for i, (n, c) in enumerate(scene.cameras.items())]
+    auto = auto_camera(scene) if not scene.cameras else None
+    bounds = _world_bounds(drawn)
+    return {
+        "file": label,
+        "cameras": cameras,
+        "auto_camera": None if auto is None else _camera_info("auto", auto, True),
+        "ambient": _plain_list(scene.ambient),
+        "background": _plain_list(scene.background),
+        "lights": [_light_info(light) for light in scene.lights],
+        "materials": materials,
+        "meshes": meshes,
+        "nodes": nodes,
+        "totals": {"nodes": len(nodes), "triangles": sum(n["triangles"] for n in nodes),
+                   "vertices": sum(n["vertices"] for n in nodes)},
+        "bounds": None if bounds is None else {
+            "min": _plain_list(bounds[0]), "max": _plain_list(bounds[1]),
+            "size": _plain_list(bounds[1] - bounds[0])},
+    }
+
+
+def _table(rows, indent="    "):
+    """Rows of cells as aligned text lines (the last cell is not padded)."""
+    if not rows:
+        return []
+    widths = [max(len(r[i]) for r in rows if i < len(r)) for i in range(max(map(len, rows)))]
+    return [indent + "  ".join(c.ljust(widths[i]) if i < len(r) - 1 else c
+                               for i, c in enumerate(r)).rstrip() for r in rows]
+
+
+def _camera_cells(c):
+    cells = [("* " if c["default"] else "  ") + c["name"], c["type"],
+             f"eye {_vec(c['eye'])}", f"target {_vec(c['target'])}"]
+    if c["type"] == "perspective":
+        cells.append(f"fovy {_fmt(c['fovy_degrees'])}°")
+    else:
+        cells.append(f"height {_fmt(c['height'])}")
+    cells.append(f"near {_fmt(c['near'])}  far {_fmt(c['far'])}")
+    return cells
+
+
+def format_scene_info(info):
+    """The text ``luxel info`` prints for describe_scene's `info`."""
+    n = lambda k: f"{k:,}"  # noqa: E731
+    lines = [f"{info['file']}: a valid luxel scene"]
+    cams = info["cameras"]
+    lines.append(f"  cameras ({len(cams)})" + ("  * = the default" if cams else ""))
+    if cams:
+        lines += _table([_camera_cells(c) for c in cams])
+    else:
+        auto = info["auto_camera"]
+        if auto is None:
+            lines.append("    none, and nothing to frame: 'luxel render' needs a camera")
+        else:
+            lines.append("    none: 'luxel render' frames the scene's bounding box with")
+            lines += _table([_camera_cells({**auto, "default": False})])
+    lights = info["lights"]
+    lines.append(f"  lights ({len(lights)})")
+    rows = []
+    for light in lights:
+        cells = [light["type"]]
+        if "position" in light:
+            cells.append(f"position {_vec(light['position'])}")
+        if "direction" in light:
+            cells.append(f"direction {_vec(light['direction'])}")
+        cells.append(f"intensity {_vec(light['intensity'])}")
+        a = light.get("attenuation")
+        if a is not None:
+            cells.append(f"1/(d + {_fmt(a['d0'])})" if "d0" in a else
+                         f"1/({_fmt(a['kc'])} + {_fmt(a['kl'])} d + {_fmt(a['kq'])} d²)")
+        if "cutoff_degrees" in light:
+            cells.append(f"cutoff {_fmt(light['cutoff_degrees'])}°  "
+                         f"exponent {_fmt(light['exponent'])}")
+        rows.append(cells)
+    lines += _table(rows)
+    if not lights:
+        lines.append("    none: only the ambient term (eq. 20) and emission will show")
+    lines.append(f"  ambient {_vec(info['ambient'])}  background {_vec(info['background'])}")
+    mats = info["materials"]
+    lines.append(f"  materials ({len(mats)})")
+    rows = []
+    for m in mats:
+        if not m["used"]:
+            rows.append([m["name"], "(no node uses it)"])
+            continue
+        cells = [m["name"], f"ka {_vec(m['ambient'])}", f"kd {_vec(m['diffuse'])}",
+                 f"ks {_vec(m['specular'])}", f"n {_fmt(m['shininess'])}"]
+        if any(m["emission"]):
+            cells.append(f"emission {_vec(m['emission'])}")
+        if m.get("textured"):
+            cells.append("textured")
+        for extra, short in (("reflectivity", "kr"), ("transparency", "kt")):
+            if extra in m:
+                cells.append(f"{short} {_vec(m[extra])}")
+        rows.append(cells)
+    lines += _table(rows)
+    meshes = info["meshes"]
+    lines.append(f"  meshes ({len(meshes)} drawn)")
+    lines += _table([[m["name"] or "(unnamed)", m["source"], f"{n(m['triangles'])} triangles",
+                      f"{n(m['vertices'])} vertices"] for m in meshes])
+    nodes = info["nodes"]
+    lines.append(f"  nodes with a mesh ({len(nodes)})")
+    lines += _table([[d["path"], d["mesh"] or "(unnamed)", f"{n(d['triangles'])} triangles",
+                      "material " + d["material"] + (" (inherited)" if d["material_inherited"]
+                                                     else "")] for d in nodes])
+    t = info["totals"]
+    lines.append(f"  total: {n(t['nodes'])} mesh{'es' if t['nodes'] != 1 else ''} drawn, "
+                 f"{n(t['triangles'])} triangles, {n(t['vertices'])} vertices")
+    b = info["bounds"]
+    if b is None:
+        lines.append("  bounding box: empty (nothing is drawn)")
+    else:
+        lines.append(f"  bounding box (world): min {_vec(b['min'])}  max {_vec(b['max'])}  "
+                     f"size {_vec(b['size'])}")
+    return "\n".join(lines)
+
+
+class _Spinner:
+    """A rich spinner on `console` that appears only after `delay` seconds (so quick
+    renders print nothing); a no-op when `console` is None (stderr is not a terminal)."""
+
+    def __init__(self, console, delay=0.4):
+        self.console, self.delay = console, delay
+        self.status, self.timer, self.text = None, None, ""
+        import threading
+        self.lock = threading.Lock()
+
+    def update(self, text):
+        with self.lock:
+            self.text = text
+            if self.status is not None:
+                self.status.update(text)
+
+    def _show(self):
+        with self.lock:
+            if self.timer is not None:
+                self.status = self.console.status(self.text)
+                self.status.start()
+
+    def __enter__(self):
+        if self.console is not None:
+            import threading
+            self.timer = threading.Timer(self.delay, self._show)
+            self.timer.daemon = True
+            self.timer.start()
+        return self
+
+    def __exit__(self, *exc):
+        if self.console is None:
+            return False
+        with self.lock:
+            self.timer.cancel()
+            self.timer = None
+            if self.status is not None:
+                self.status.stop()
+                self.status = None
+        return False
+
+
+SCENE_FILE = click.Path(dir_okay=True, path_type=str)
+
+
+@main.command(short_help="Render a scene file (YAML or JSON) to an image.")
+@click.argument("scene", type=SCENE_FILE, metavar="SCENE")
+@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
+              help="Image file to write; the format follows the extension (.png, .jpg, ...). "
+                   "Written atomically: a failed write leaves no partial file. "
+                   "[default: the scene file's name with .png, in the current folder]")
+@click.option("--width", type=PIXELS, default=640, show_default=True, metavar="PIXELS",
+              help="Image width in pixels.")
+@click.option("--height", type=PIXELS, default=480, show_default=True, metavar="PIXELS",
+              help="Image height in pixels.")
+@click.option("--shading", type=click.Choice(SHADINGS, case_sensitive=False), default="phong",
+              show_default=True,
+              help="Shading mode (SPEC §4): 'flat' evaluates eq. (26) once per triangle, "
+                   "'gouraud' at the vertices and interpolates the colours, 'phong' at every "
+                   "pixel with interpolated normals.")
+@click.option("--specular", type=click.Choice(SPECULARS, case_sensitive=False), default="phong",
+              show_default=True,
+              help="Specular term: 'phong' is (R·V)^n of eq. (24); 'blinn' is Blinn-Phong (N·H)^n.")
+@click.option("--camera", "camera_name", default=None, metavar="NAME",
+              help="Which of the file's cameras to look through (its name under 'cameras:'; "
+                   "a single 'camera:' is named 'default'). [default: the first one listed; "
+                   "a file with no camera is framed automatically: see 'luxel info']")
+@click.option("--srgb", is_flag=True, default=False,
+              help="Encode the output as sRGB (default: linear values written as they are, "
+                   "as classic OpenGL does).")
+@click.option("--cull/--no-cull", default=True, show_default=True,
+              help="Back-face culling: --no-cull also draws triangles seen from behind "
+                   "(open meshes, single-sided planes seen from below).")
+def render(scene, output, width, height, shading, specular, camera_name, srgb, cull):
+    """Render the scene file SCENE (luxel's YAML scene format, or JSON in the same
+    structure) through one of its cameras and write one image.
+
+    A problem in the file is reported as one line, file:line:column: where: what, with
+    exit status 2. A file with no camera is rendered through a perspective camera that
+    frames the whole scene (its world bounding box) from the front, a little right and
+    above; 'luxel info SCENE' shows it.
+    """
+    from .render import render as render_scene
+
+    shading, specular = shading.lower(), specular.lower()
+    if output is None:
+        output = Path(Path(scene).stem + ".png")
+    _check_output(output)
+    console = _progress_console()
+    start = time.perf_counter()
+    with _Spinner(console) as spinner:
+        spinner.update(f"luxel render: loading {scene}")
+        loaded = _load_scene(scene)
+        name, camera = pick_camera(loaded, scene, camera_name)
+        triangles = sum(node.mesh.triangle_count for node, _, _ in loaded.nodes())
+        spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {shading}")
+        rendered = time.perf_counter()
+        frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
+                             specular=specular, cull_backfaces=cull)
+        rendered = time.perf_counter() - rendered
+        spinner.update(f"luxel render: writing {output}")
+        _write(lambda _, path: frame.save(path, srgb=srgb), None, output)
+    seconds = time.perf_counter() - start
+    click.echo(f"wrote {output} ({width}x{height}, {triangles:,} triangles, {shading} shading, "
+               f"camera {name!r}) in {seconds:.2f} s (render {rendered:.2f} s)")
+
+
+@main.command(short_help="Show what a scene file holds (and check it).")
+@click.argument("scene", type=SCENE_FILE, metavar="SCENE")
+@click.option("--json", "as_json", is_flag=True, default=False,
+              help="Print the same facts as one JSON object (cameras, lights, materials, "
+                   "meshes, nodes, totals, bounds) instead of text.")
+def info(scene, as_json):
+    """Load the scene file SCENE and print what it holds: cameras, lights, materials, every
+    node that draws a mesh (its path in the graph, mesh, triangle count and material),
+    the total triangles and vertices, and the world-space bounding box.
+
+    Also a quick validator: exit status 0 when the file is valid, 2 with the one-line
+    file:line:column error otherwise.
+    """
+    import json
+
+    loaded = _load_scene(scene)
+    facts = describe_scene(loaded, scene)
+    if as_json:
+        click.echo(json.dumps(facts, indent=2, ensure_ascii=False))
+    else:
+        click.echo(format_scene_info(facts))
 
 if __name__ == "__main__":  # pragma: no cover
     main()

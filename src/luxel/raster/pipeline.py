@@ -152,7 +152,7 @@ def resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source):
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
     args = (draw.faces, draw.positions, draw.face_material, draw.materials, draw.lights,
-            draw.ambient, camera, specular_model)
+            draw.ambient, camera, specular_model, np.ones((len(draw.lights), 3)))
     none = np.zeros((1, 6))
     face_colour = vertex_colour = none
     if mode in (FLAT, GOURAUD):

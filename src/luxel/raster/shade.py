@@ -77,7 +77,7 @@ def mark_visible(face, n_faces):
 
 @njit(cache=True, parallel=True)
 def flat_colours(visible, faces, positions, face_material, materials, lights, ambient, camera,
-                 specular_model):
+                 specular_model, visibility):
     """float64 (F, 6): base and extra of eq. (26) at each visible face's centroid with its
     face normal (see _store_parts)."""
     out = np.zeros((faces.shape[0], 6))
@@ -91,7 +91,7 @@ def flat_colours(visible, faces, positions, face_material, materials, lights, am
         N = normalize(cross(sub(b, a), sub(c, a)))
         material = materials[face_material[f]]
         base, extra = illuminate_parts(P, N, view_vector(camera, P), material, lights, ambient,
-                                       specular_model)
+                                       specular_model, visibility)
         _store_parts(out, f, material, base, extra)
     return out
 
@@ -109,7 +109,7 @@ def _vertex_materials(visible, faces, face_material, n_vertices):
 
 @njit(cache=True, parallel=True)
 def gouraud_colours(visible, faces, positions, normals, face_material, materials, lights, ambient,
-                    camera, specular_model):
+                    camera, specular_model, visibility):
     """float64 (V, 6): base and extra of eq. (26) at each vertex of a visible face, with its
     vertex normal (see _store_parts)."""
     vm = _vertex_materials(visible, faces, face_material, positions.shape[0])
@@ -120,7 +120,7 @@ def gouraud_colours(visible, faces, positions, normals, face_material, materials
         P = _row3(positions, v)
         material = materials[vm[v]]
         base, extra = illuminate_parts(P, _row3(normals, v), view_vector(camera, P), material,
-                                       lights, ambient, specular_model)
+                                       lights, ambient, specular_model, visibility)
         _store_parts(out, v, material, base, extra)
     return out
 
@@ -187,12 +187,12 @@ def texture_at(f, b0, b1, b2, x, y, faces, uvs, clip, material, texels, table, n
 
 @njit(cache=True)
 def shade_phong(f, b0, b1, b2, faces, positions, normals, material, lights, ambient, camera,
-                specular_model):
+                specular_model, visibility):
     """(base, extra) of eq. (26) at one pixel, with the interpolated, renormalised normal."""
     P = _interpolate(positions, faces, f, b0, b1, b2, 0)
     N = normalize(_interpolate(normals, faces, f, b0, b1, b2, 0))
     return illuminate_parts(P, N, view_vector(camera, P), material, lights, ambient,
-                            specular_model)
+                            specular_model, visibility)
 
 
 @njit(cache=True, parallel=True)
@@ -206,6 +206,7 @@ def shade_fragments(mode, face, bary, faces, positions, normals, uvs, clip, face
     """
     H, W = face.shape
     screen = (float(W), float(H))
+    visibility = np.ones((lights.shape[0], 3))  # no shadows in a rasterizer: every light reaches
     color = np.empty((H, W, 3), np.float32)
     for r in prange(H):
         for c in range(W):
@@ -223,7 +224,7 @@ def shade_fragments(mode, face, bary, faces, positions, normals, uvs, clip, face
                     extra = _interpolate(vertex_colour, faces, f, b0, b1, b2, 3)
                 else:
                     base, extra = shade_phong(f, b0, b1, b2, faces, positions, normals, material,
-                                              lights, ambient, camera, specular_model)
+                                              lights, ambient, camera, specular_model, visibility)
                 if material[MAT_TEXTURE] >= 0:
                     texel = texture_at(f, b0, b1, b2, c + 0.5, H - r - 0.5, faces, uvs, clip,
                                        material, texels, table, n_levels, screen)

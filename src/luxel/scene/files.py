@@ -1,4 +1,4 @@
-"""Scene files: a whole `Scene` (cameras, lights, materials, meshes, graph) in YAML.
+"""Scene files: a whole `Scene` (cameras, lights, textures, materials, meshes, graph) in YAML.
 
 JSON is valid YAML, so a ``.json`` file in the same structure is read as well, and
 `save_scene` writes JSON when the file name ends in ``.json``. Reading uses only
@@ -24,16 +24,28 @@ The format
       - {type: point, position: [0, 3, 0], attenuation: [1, 0.1, 0.01]}   # instead of d0
       - {type: directional, direction: [0, -1, -1], intensity: 0.5}
       - {type: spot, position: [0, 4, 0], direction: [0, -1, 0], cutoff_degrees: 25, exponent: 8}
+    textures:                    # images for materials (SPEC §5), shared by name
+      wood: {file: img/wood.png}                         # relative to this file's folder
+      board: {checker: {squares: 8, colors: [[1, 1, 1], [0, 0, 0]], texels_per_square: 8}}
+      dots: {pixels: [[[1, 0, 0], [0, 1, 0]], [0.5, [0, 0, 1]]]}   # rows, top row first
     materials:
       red: {diffuse: [0.8, 0.1, 0.1], specular: 1, shininess: 64}      # ambient defaults to diffuse
       white: {ambient: 0.1, diffuse: 0.9, emission: [0, 0, 0]}
+      floor:
+        diffuse: 1                   # the texel colour multiplies ka and kd (modulate)
+        texture: board               # a name from `textures:`
+        texture_wrap: repeat         # repeat | clamp | mirror, or [s, t]: [repeat, clamp]
+        texture_filter: trilinear    # nearest | bilinear | trilinear
+        uv_scale: [4, 4]             # or one number; uv' = offset + R(rotation) S(scale) uv
+        uv_offset: [0, 0]
+        uv_rotation_degrees: 0
     meshes:
       ball: {primitive: sphere, radius: 1, slices: 48}   # the primitive's keyword arguments
       floor: {primitive: plane, width: 20, depth: 20}
       bunny: {file: models/bunny.ply}                    # relative to this file's folder
       tri: {positions: [[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces: [[0, 1, 2]]}  # + normals, uvs
     nodes:
-      - {name: floor, mesh: floor, material: white, transforms: [translate: [0, -1, 0]]}
+      - {name: floor, mesh: floor, material: floor, transforms: [translate: [0, -1, 0]]}
       - name: pair
         material: red                # inherited by the children that name no material
         transforms:
@@ -64,7 +76,17 @@ Other rules:
 
 - ``material:`` on a node is inherited by its descendants that give none; a top-level
   node without one gets ``Material()``. Meshes and materials are named once and may be
-  used by any number of nodes (the same object is shared).
+  used by any number of nodes (the same object is shared); so are textures, by any
+  number of materials.
+- A texture is one of ``file:`` (an image `lx.Texture.load` reads: PNG, JPEG, ...),
+  ``checker:`` (`lx.Texture.checker`'s arguments, all optional: ``squares`` 8,
+  ``colors`` white and black, ``texels_per_square`` 8; ``checker: {}`` for all the
+  defaults) or ``pixels:`` (rows of texels, the top row first as in an image file; a
+  texel is [r, g, b], [r, g, b, a] or one grey level, in [0, 1]). The texture's ``name``
+  is its key in ``textures:``.
+- A material's texture keys are those of `Material` (``texture_wrap``,
+  ``texture_filter``, ``uv_scale``, ``uv_offset``), with the rotation in degrees:
+  ``uv_rotation_degrees``.
 - ``instance: <node name>`` reuses a named node (it must be the only node with that
   name). Alone in its entry, it *is* that node, placed a second time under this parent;
   with other keys (name, mesh, material, transforms, children) the entry is a new node
@@ -104,6 +126,8 @@ from .. import transforms as T
 from ..errors import LuxelError
 from ..geometry import Mesh, primitives
 from ..image import _umask
+from ..shading import textures as tx
+from ..shading.textures import Texture
 from .camera import Camera, OrthographicCamera
 from .lights import LIGHT_TYPES
 from .materials import Material
@@ -519,13 +543,98 @@ def _light_tag(v):
 _LightSpec = _tagged(_LIGHT_SPECS, "light", _light_tag)
 
 
+# --- textures
+def _texel(v):
+    """A texel or checker colour: 3 (RGB) or 4 (RGBA) numbers, or one grey level."""
+    if _is_number(v):
+        return [v] * 3
+    if not isinstance(v, (list, tuple)):
+        raise _fail(f"expected a number (grey) or a list of 3 (RGB) or 4 (RGBA) numbers, "
+                    f"got {_got(v)}")
+    if len(v) not in (3, 4):
+        raise _fail(f"expected 3 (RGB) or 4 (RGBA) numbers, got {len(v)}")
+    return v
+
+
+_Texel = Annotated[tuple[_num(ge=0, le=1), ...], BeforeValidator(_texel)]
+
+
+class _CheckerArgs(_Spec):
+    squares: Optional[Annotated[int, Strict(), Field(ge=1)]] = None
+    colors: Optional[_seq(2, _Texel, what="colours")] = None
+    texels_per_square: Optional[Annotated[int, Strict(), Field(ge=1)]] = None
+
+
+def _checker_args(v):
+    return {} if v is None else v            # `checker:` alone: all the defaults
+
+
+class _FileTexture(_Spec):
+    file: Annotated[str, Strict(), Field(min_length=1)]
+
+
+class _CheckerTexture(_Spec):
+    checker: Annotated[_CheckerArgs, BeforeValidator(_checker_args)]
+
+
+class _InlineTexture(_Spec):
+    pixels: Annotated[list[Annotated[list[_Texel], Field(min_length=1)]], Field(min_length=1)]
+
+
+_TEXTURE_KINDS = ("file", "checker", "pixels")
+
+
+def _texture_tag(v):
+    if not isinstance(v, dict):
+        return None
+    kinds = [k for k in _TEXTURE_KINDS if k in v]
+    return kinds[0] if len(kinds) == 1 else None
+
+
+_TextureSpec = _tagged({"file": _FileTexture, "checker": _CheckerTexture,
+                        "pixels": _InlineTexture}, "texture", _texture_tag)
+
+
 # --- materials
+def _named_choice(what, choices):
+    """A string that must be one of `choices` (a registry), with did-you-mean."""
+
+    def check(v):
+        if not isinstance(v, str):
+            raise _fail(f"expected a {what} ({', '.join(choices)}), got {_got(v)}")
+        if v not in choices:
+            raise _fail(f"unknown {what} {v!r}{_suggest(v, list(choices))}")
+        return v
+
+    return Annotated[str, BeforeValidator(check)]
+
+
+def _wrap_pair(v):
+    if isinstance(v, str):
+        return [v, v]
+    if isinstance(v, (list, tuple)):
+        if len(v) != 2:
+            raise _fail(f"expected 2 wrap modes (s, t), got {len(v)}")
+        return v
+    raise _fail(f"expected a wrap mode ({', '.join(tx.WRAP_MODES)}) or a list of 2 (s, t), "
+                f"got {_got(v)}")
+
+
+_WrapMode = _named_choice("wrap mode", tx.WRAP_MODES)
+
+
 class _MaterialSpec(_Spec):
     ambient: Optional[_Colour] = None
     diffuse: Optional[_Colour] = None
     specular: Optional[_Colour] = None
     shininess: Optional[_num(ge=0)] = None
     emission: Optional[_Colour] = None
+    texture: Optional[_Str] = None
+    texture_wrap: Optional[Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]] = None
+    texture_filter: Optional[_named_choice("texture filter", tx.FILTERS)] = None
+    uv_scale: Optional[_seq(2, scalar=True)] = None
+    uv_offset: Optional[_seq(2)] = None
+    uv_rotation_degrees: Optional[_Num] = None
 
 
 # --- meshes
@@ -647,6 +756,7 @@ class _SceneSpec(_Spec):
     ambient: Optional[_Colour] = None
     background: Optional[_Colour] = None
     lights: Optional[list[_LightSpec]] = None
+    textures: Optional[dict[str, _TextureSpec]] = None
     materials: Optional[dict[str, _MaterialSpec]] = None
     meshes: Optional[dict[str, _MeshSpec]] = None
     nodes: Optional[list[_NodeSpec]] = None
@@ -697,6 +807,17 @@ def _choice_error(loc, v, kind):
             return (loc + (kinds[1],), f"a mesh has one of 'primitive', 'file' or 'positions', "
                     f"not both {kinds[0]!r} and {kinds[1]!r}", True)
         return _choice(loc, v["primitive"], "primitive", "primitive", list(_PRIMITIVES))
+    if kind == "texture":
+        if not isinstance(v, dict):
+            return loc, f"expected a mapping (a texture), got {_got(v)}", False
+        kinds = [k for k in _TEXTURE_KINDS if k in v]
+        if not kinds:
+            for k in v:
+                if difflib.get_close_matches(str(k), _TEXTURE_KINDS, n=1, cutoff=0.6):
+                    return loc + (k,), f"unknown key {k!r}{_suggest(k, _TEXTURE_KINDS)}", True
+            return loc, "a texture needs one of the keys 'file', 'checker' or 'pixels'", False
+        return (loc + (kinds[1],), f"a texture has one of 'file', 'checker' or 'pixels', "
+                f"not both {kinds[0]!r} and {kinds[1]!r}", True)
     # transform
     names = ", ".join(_TRANSFORMS)
     if not isinstance(v, dict):
@@ -755,7 +876,8 @@ def _validate(doc, data):
 
 # ================================================================ building
 
-_FILE_NAMES = {"fovy": "fovy_degrees", "cutoff": "cutoff_degrees", "angle": "degrees"}
+_FILE_NAMES = {"fovy": "fovy_degrees", "cutoff": "cutoff_degrees", "angle": "degrees",
+               "uv_rotation": "uv_rotation_degrees"}
 
 
 def _kwargs(spec, skip=()):
@@ -773,7 +895,7 @@ def _kwargs(spec, skip=()):
 class _Reader:
     def __init__(self, doc, spec, folder):
         self.doc, self.spec, self.folder = doc, spec, folder
-        self.materials, self.meshes = {}, {}
+        self.materials, self.meshes, self.textures = {}, {}, {}
         self.names = {}            # node name -> [(spec, path)]
         self.built = {}            # id(node spec) -> Node
         self.paths = {}            # id(node spec) -> path
@@ -814,9 +936,20 @@ class _Reader:
                                      "give d0 or attenuation, not both", key=True)
             with self.luxel_errors(path):
                 scene.add_light(LIGHT_TYPES[light.type](**_kwargs(light, skip=("type",))))
+        for name, tex in (s.textures or {}).items():
+            self.textures[name] = self.texture(name, tex, ("textures", name))
         for name, mat in (s.materials or {}).items():
-            with self.luxel_errors(("materials", name)):
-                self.materials[name] = Material(**_kwargs(mat))
+            path = ("materials", name)
+            kwargs = _kwargs(mat)
+            if mat.texture is not None:
+                if mat.texture not in self.textures:
+                    hint = (_suggest(mat.texture, list(self.textures)) if self.textures
+                            else " (no textures are defined)")
+                    raise self.doc.error(path + ("texture",),
+                                         f"unknown texture {mat.texture!r}{hint}")
+                kwargs["texture"] = self.textures[mat.texture]       # shared, not copied
+            with self.luxel_errors(path):
+                self.materials[name] = Material(**kwargs)
         for name, mesh in (s.meshes or {}).items():
             self.meshes[name] = self.mesh(name, mesh, ("meshes", name))
         top = s.nodes or []
@@ -848,6 +981,38 @@ class _Reader:
                 mesh = getattr(primitives, spec.primitive)(**_kwargs(spec, skip=("primitive",)))
         mesh.name = name
         return mesh
+
+    def texture(self, name, spec, path):
+        if isinstance(spec, _FileTexture):
+            file = Path(spec.file)
+            full = file if file.is_absolute() else self.folder / file
+            if not full.exists():
+                raise self.doc.error(path + ("file",), f"no such file {spec.file!r}")
+            try:
+                texture = Texture.load(full)
+            except LuxelError as e:
+                message = str(e).removeprefix(f"{full}: ")
+                raise self.doc.error(path + ("file",), f"cannot load {spec.file!r}: {message}") \
+                    from None
+        elif isinstance(spec, _CheckerTexture):
+            args = {k: v for k, v in spec.checker if v is not None}
+            with self.luxel_errors(path + ("checker",)):
+                texture = Texture.checker(**args)
+        else:
+            rows = spec.pixels
+            width, channels = len(rows[0]), len(rows[0][0])
+            for j, row in enumerate(rows):
+                if len(row) != width:
+                    raise self.doc.error(path + ("pixels", j), f"expected {width} texels (as "
+                                         f"in the first row), got {len(row)}")
+                for i, texel in enumerate(row):
+                    if len(texel) != channels:
+                        raise self.doc.error(path + ("pixels", j, i), f"expected {channels} "
+                                             f"numbers (as in the first texel), got {len(texel)}")
+            with self.luxel_errors(path + ("pixels",)):
+                texture = Texture(np.array(rows, dtype=np.float64))
+        texture.name = name
+        return texture
 
     # --- nodes
     def check_nodes(self, specs, path):
@@ -1005,11 +1170,27 @@ def _plain(v):
     return v
 
 
+_INLINE_TEXELS = 256          # a texture without a source and at most this many texels is
+                              # written inline (`pixels:`); a bigger one as a PNG beside the file
+_DEFAULT_MATERIAL = Material()
+
+
+def _deep_plain(v):
+    """_plain, through lists, tuples and dicts."""
+    v = _plain(v)
+    if isinstance(v, (list, tuple)):
+        return [_deep_plain(x) for x in v]
+    if isinstance(v, dict):
+        return {k: _deep_plain(x) for k, x in v.items()}
+    return v
+
+
 class _Writer:
-    def __init__(self, scene, folder):
-        self.scene, self.folder = scene, folder
-        self.materials, self.meshes = {}, {}          # id -> (name, entry)
-        self.mesh_names = set()
+    def __init__(self, scene, folder, stem="scene"):
+        self.scene, self.folder, self.stem = scene, folder, stem
+        self.materials, self.meshes, self.textures = {}, {}, {}     # id -> (name, entry)
+        self.mesh_names, self.texture_names, self.image_names = set(), set(), set()
+        self.images = []              # (file name in folder, uint8 image) to write beside
         self.written = set()
 
     def document(self):
@@ -1039,6 +1220,8 @@ class _Writer:
             nodes = [self.node(c, set()) for c in root.children]
         else:
             nodes = [self.node(root, set())]
+        if self.textures:
+            doc["textures"] = {name: entry for name, entry in self.textures.values()}
         doc["materials"] = {name: entry for name, entry in self.materials.values()}
         doc["meshes"] = {name: entry for name, entry in self.meshes.values()}
         doc["nodes"] = nodes
@@ -1082,11 +1265,77 @@ class _Writer:
     def material(self, m):
         if id(m) not in self.materials:
             name = f"material_{len(self.materials) + 1}"
-            self.materials[id(m)] = (name, {
-                "ambient": m.ambient.tolist(), "diffuse": m.diffuse.tolist(),
-                "specular": m.specular.tolist(), "shininess": float(m.shininess),
-                "emission": m.emission.tolist()})
+            entry = {"ambient": m.ambient.tolist(), "diffuse": m.diffuse.tolist(),
+                     "specular": m.specular.tolist(), "shininess": float(m.shininess),
+                     "emission": m.emission.tolist()}
+            entry.update(self.texture_fields(m, name))
+            self.materials[id(m)] = (name, entry)
         return self.materials[id(m)][0]
+
+    def texture_fields(self, m, name):
+        """A material's texture keys that differ from Material()'s defaults, exact."""
+        d, out = _DEFAULT_MATERIAL, {}
+        if m.texture is not None:
+            out["texture"] = self.texture(m.texture, name)
+        if tuple(m.texture_wrap) != tuple(d.texture_wrap):
+            s, t = m.texture_wrap
+            out["texture_wrap"] = s if s == t else [s, t]
+        if m.texture_filter != d.texture_filter:
+            out["texture_filter"] = m.texture_filter
+        if not np.array_equal(m.uv_scale, d.uv_scale):
+            su, sv = m.uv_scale.tolist()
+            out["uv_scale"] = su if su == sv else [su, sv]
+        if not np.array_equal(m.uv_offset, d.uv_offset):
+            out["uv_offset"] = m.uv_offset.tolist()
+        if m.uv_rotation != d.uv_rotation:
+            out["uv_rotation_degrees"] = _exact_degrees(m.uv_rotation)
+        return out
+
+    def texture(self, tex, material_name):
+        if not isinstance(tex, Texture):
+            raise LuxelError(f"Scene.to_file: the texture of a material ({material_name}) is a "
+                             f"{type(tex).__name__}, not a luxel Texture")
+        if id(tex) in self.textures:
+            return self.textures[id(tex)][0]
+        base = tex.name if isinstance(tex.name, str) and tex.name else "texture"
+        name, k = base, 1
+        while name in self.texture_names:
+            k += 1
+            name = f"{base}_{k}"
+        self.texture_names.add(name)
+        source = getattr(tex, "source", None) or {}
+        checker = source.get("checker") if set(source) == {"checker"} else None
+        if set(source) == {"file"}:
+            file = os.path.abspath(os.fspath(source["file"]))
+            try:
+                file = Path(os.path.relpath(file, self.folder)).as_posix()
+            except ValueError:                  # another drive (Windows): keep it absolute
+                pass
+            entry = {"file": file}
+        elif isinstance(checker, dict) and set(checker) <= set(_CheckerArgs.model_fields):
+            entry = {"checker": _deep_plain(checker)}
+        else:
+            image = np.asarray(tex.levels[0], dtype=np.float64)[::-1]     # row 0 at the top
+            if (image[:, :, 3] == 1.0).all():
+                image = image[:, :, :3]
+            if tex.width * tex.height <= _INLINE_TEXELS:
+                entry = {"pixels": image.tolist()}      # exact: float32 values as doubles
+            else:
+                entry = {"file": self.image_file(name)}
+                self.images.append((entry["file"], np.round(np.clip(image, 0, 1) * 255)
+                                    .astype(np.uint8)))
+        self.textures[id(tex)] = (name, entry)
+        return name
+
+    def image_file(self, name):
+        """`<scene stem>.<texture name>.png`, made safe as a file name and unique."""
+        safe = re.sub(r"[^\w.-]", "_", name).strip(".") or "texture"
+        file, k = f"{self.stem}.{safe}.png", 1
+        while file.lower() in self.image_names:
+            k += 1
+            file = f"{self.stem}.{safe}_{k}.png"
+        self.image_names.add(file.lower())
+        return file
 
     def mesh(self, mesh):
         if id(mesh) in self.meshes:
@@ -1169,22 +1418,48 @@ def save_scene(scene, path):
     pure translation), meshes by their ``source`` (primitive parameters, or the file path
     relative to the new file's folder) or as inline arrays, materials under generated names
     (one per distinct object), and a node met twice as ``instance:`` when its name is
-    unique (else written again). Meshes and materials no node uses are not written."""
+    unique (else written again). Meshes and materials no node uses are not written.
+
+    Textures are written once each, under their ``name`` (made unique), by their
+    ``source``: the image file (its path relative to the new file's folder) or the checker
+    parameters. A texture without a source (made from an array) is written inline as
+    ``pixels:`` when it has at most 256 texels (exact: the float32 texels as numbers), and
+    otherwise saved beside the scene file as ``<scene stem>.<texture name>.png``
+    (atomically, before the scene file) and referenced by ``file:``. A PNG holds 8 bits
+    per channel: the texels come back exactly when they are k/255 (any texture made from
+    uint8 data), else rounded to the nearest k/255 (a texel's alpha stays on its side of
+    0.5).
+    A material's texture keys are written only when they differ from `Material`'s
+    defaults, the rotation as degrees that read back to the same radians."""
     label = os.fsdecode(os.fspath(path))
     target = Path(label)
     folder = Path(os.path.abspath(label)).parent
     if not folder.is_dir():
         raise LuxelError(f"{label}: folder {folder} does not exist")
-    doc = _Writer(scene, folder).document()
+    writer = _Writer(scene, folder, target.stem)
+    doc = writer.document()
     if target.suffix.lower() == ".json":
         text = json.dumps(doc, indent=2) + "\n"
     else:
         text = "# luxel scene file\n" + yaml.dump(doc, Dumper=_Dumper, sort_keys=False,
                                                   allow_unicode=True, width=100)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=folder)
+    for file, image in writer.images:            # before the scene file that names them
+        _atomic_write(folder / file, lambda fh, image=image: _save_png(fh, image))
+    _atomic_write(target, lambda fh: fh.write(text.encode("utf-8")))
+
+
+def _save_png(fh, image):
+    from PIL import Image
+
+    Image.fromarray(image, "RGBA" if image.shape[2] == 4 else "RGB").save(fh, format="PNG")
+
+
+def _atomic_write(target, write):
+    """`write(binary file)` into a temporary file beside `target`, then rename it over."""
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as fh:
-            fh.write(text)
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
         os.chmod(tmp, 0o666 & ~_umask())      # mkstemp makes 0600; give the usual mode
         os.replace(tmp, target)
     except BaseException:

@@ -145,11 +145,14 @@ def direct_light(P, N, V, material, light, specular_model):
 
 
 @njit(cache=True)
-def illuminate_parts(P, N, V, material, lights, ambient, specular_model):
+def illuminate_parts(P, N, V, material, lights, ambient, specular_model, visibility):
     """eq. (26) split the way texturing needs it (SPEC §5): ``(base, extra)`` with
 
-        base  = ka Ia + Σ_lights Ip kd (N·L) att     (what a texel multiplies)
-        extra = emission + Σ_lights Ip ks (R·V)^n att (added after, untextured)
+        base  = ka Ia + Σ_lights s_l Ip kd (N·L) att     (what a texel multiplies)
+        extra = emission + Σ_lights s_l Ip ks (R·V)^n att (added after, untextured)
+
+    visibility: float64 (n_lights, 3), s_l per light and channel — how much of the light
+    reaches P (the ray tracer's shadow transmission, SPEC §6; all ones in the rasterizer).
     """
     br = material[MAT_KA] * ambient[0]
     bg = material[MAT_KA + 1] * ambient[1]
@@ -157,26 +160,27 @@ def illuminate_parts(P, N, V, material, lights, ambient, specular_model):
     er, eg, eb = material[MAT_EMISSION], material[MAT_EMISSION + 1], material[MAT_EMISSION + 2]
     for i in range(lights.shape[0]):
         diffuse, specular = direct_light(P, N, V, material, lights[i], specular_model)
-        br += diffuse[0]
-        bg += diffuse[1]
-        bb += diffuse[2]
-        er += specular[0]
-        eg += specular[1]
-        eb += specular[2]
+        sr, sg, sb = visibility[i, 0], visibility[i, 1], visibility[i, 2]
+        br += sr * diffuse[0]
+        bg += sg * diffuse[1]
+        bb += sb * diffuse[2]
+        er += sr * specular[0]
+        eg += sg * specular[1]
+        eb += sb * specular[2]
     return (br, bg, bb), (er, eg, eb)
 
 
 @njit(cache=True)
-def illuminate(P, N, V, material, lights, ambient, specular_model):
+def illuminate(P, N, V, material, lights, ambient, specular_model, visibility):
     """The whole model, eq. (26), at point ``P`` for every light in ``lights``:
 
-        I = ke + ka Ia + Σ_lights Ip [kd (N·L) + ks (R·V)^n] · att(d)
+        I = ke + ka Ia + Σ_lights s_l Ip [kd (N·L) + ks (R·V)^n] · att(d)
 
     P, N, V: 3-tuples (N, V unit); material: float64[MATERIAL_SIZE];
-    lights: float64[n_lights, LIGHT_SIZE]; ambient: Ia, float64[3].
-    Returns the unclamped (r, g, b).
+    lights: float64[n_lights, LIGHT_SIZE]; ambient: Ia, float64[3]; visibility: s_l,
+    float64[n_lights, 3] (ones when nothing is in the way). Returns the unclamped (r, g, b).
     """
-    base, extra = illuminate_parts(P, N, V, material, lights, ambient, specular_model)
+    base, extra = illuminate_parts(P, N, V, material, lights, ambient, specular_model, visibility)
     return (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])
 
 
