@@ -395,7 +395,10 @@ def _material_names(label, scene):
     try:
         loader = getattr(files, "_Loader", yaml.SafeLoader)
         with open(label, encoding="utf-8-sig") as fh:
-            data = yaml.load(fh, Loader=loader)  # noqa: S506 (a safe loader)
+            text = fh.read()
+        if text.lstrip()[:1] in ("{", "["):          # JSON may indent with tabs (as the reader)
+            text = text.replace("\t", " ")
+        data = yaml.load(text, Loader=loader)  # noqa: S506 (a safe loader)
         named = {}
 
         def index(specs):

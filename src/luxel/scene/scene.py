@@ -91,7 +91,8 @@ class DrawList:
     positions, normals: float64 (V, 3); uvs: float64 (V, 2) (zeros where a mesh has none);
     faces: int32 (F, 3) into the vertex arrays; face_material: int32 (F,) into
     materials, float64 (M, MATERIAL_SIZE); lights: float64 (L, LIGHT_SIZE); ambient: (3,);
-    textures: the Textures the materials' MAT_TEXTURE entries index.
+    textures: the Textures the materials' MAT_TEXTURE entries index;
+    parts: one (node, world matrix, first face, end face) per mesh-bearing node, in order.
     """
 
     positions: np.ndarray
@@ -103,6 +104,7 @@ class DrawList:
     lights: np.ndarray
     ambient: np.ndarray
     textures: list
+    parts: list
 
 
 class Scene:
@@ -152,8 +154,8 @@ class Scene:
     def flatten(self):
         """One world-space DrawList of every mesh in the graph."""
         materials, material_index, textures, texture_index = [], {}, [], {}
-        positions, normals, uvs, faces, face_material = [], [], [], [], []
-        base = 0
+        positions, normals, uvs, faces, face_material, parts = [], [], [], [], [], []
+        base = base_face = 0
         for node, M, material in self.nodes():
             mesh = node.mesh
             if id(material) not in material_index:
@@ -171,14 +173,17 @@ class Scene:
             faces.append(corners + base)
             face_material.append(np.full(len(mesh.faces), material_index[id(material)], np.int32))
             base += mesh.vertex_count
+            parts.append((node, M, base_face, base_face + mesh.triangle_count))
+            base_face += mesh.triangle_count
         if not positions:
             return DrawList(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)),
                             np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
                             np.stack([DEFAULT_MATERIAL.pack()]), pack_lights(self.lights),
-                            self.ambient, [])
+                            self.ambient, [], [])
         return DrawList(np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
                         np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
-                        np.stack(materials), pack_lights(self.lights), self.ambient, textures)
+                        np.stack(materials), pack_lights(self.lights), self.ambient, textures,
+                        parts)
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
