@@ -7,6 +7,7 @@ import textwrap
 
 import numpy as np
 import pytest
+from PIL import Image
 
 import luxel as lx
 from luxel import transforms as T
@@ -286,7 +287,12 @@ def test_the_documented_example_loads(tmp_path):
     from luxel.scene import files
     example = textwrap.dedent(files.__doc__.split("::\n\n", 1)[1].split("\nTransform order")[0])
     example = example.replace("models/bunny.ply", os.path.relpath(BUNNY, tmp_path))
+    (tmp_path / "img").mkdir()
+    Image.fromarray(np.full((4, 4, 3), 200, np.uint8)).save(tmp_path / "img" / "wood.png")
     s = load(tmp_path, example)
+    floor = s.root.children[0].material
+    assert floor.texture.name == "board" and floor.texture.source["checker"]["squares"] == 8
+    np.testing.assert_array_equal(floor.uv_scale, [4, 4])
     assert len(s.lights) == 4 and list(s.cameras) == ["default"]
     assert [n.name for n in s.root.children] == ["floor", "pair", "big", "big2"]
     big = T.translate(2, 0, 0) @ T.scale(1, 2, 1, about=(0, 1, 0)) @ T.scale(2)

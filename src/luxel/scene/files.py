@@ -559,10 +559,14 @@ def _texel(v):
 _Texel = Annotated[tuple[_num(ge=0, le=1), ...], BeforeValidator(_texel)]
 
 
+_Count = Annotated[int, Strict(), Field(ge=1)]
+_TwoColours = _seq(2, _Texel, what="colours")
+
+
 class _CheckerArgs(_Spec):
-    squares: Optional[Annotated[int, Strict(), Field(ge=1)]] = None
-    colors: Optional[_seq(2, _Texel, what="colours")] = None
-    texels_per_square: Optional[Annotated[int, Strict(), Field(ge=1)]] = None
+    squares: Optional[_Count] = None
+    colors: Optional[_TwoColours] = None
+    texels_per_square: Optional[_Count] = None
 
 
 def _checker_args(v):
@@ -577,8 +581,18 @@ class _CheckerTexture(_Spec):
     checker: Annotated[_CheckerArgs, BeforeValidator(_checker_args)]
 
 
+def _non_empty(what):
+    def check(v):
+        if isinstance(v, list) and not v:
+            raise _fail(f"expected {what}, got an empty list")
+        return v
+
+    return BeforeValidator(check)
+
+
 class _InlineTexture(_Spec):
-    pixels: Annotated[list[Annotated[list[_Texel], Field(min_length=1)]], Field(min_length=1)]
+    pixels: Annotated[list[Annotated[list[_Texel], _non_empty("a row of texels")]],
+                      _non_empty("rows of texels")]
 
 
 _TEXTURE_KINDS = ("file", "checker", "pixels")
@@ -621,6 +635,8 @@ def _wrap_pair(v):
 
 
 _WrapMode = _named_choice("wrap mode", tx.WRAP_MODES)
+_WrapModes = Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]   # (s, t)
+_Filter = _named_choice("texture filter", tx.FILTERS)
 
 
 class _MaterialSpec(_Spec):
@@ -630,8 +646,8 @@ class _MaterialSpec(_Spec):
     shininess: Optional[_num(ge=0)] = None
     emission: Optional[_Colour] = None
     texture: Optional[_Str] = None
-    texture_wrap: Optional[Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]] = None
-    texture_filter: Optional[_named_choice("texture filter", tx.FILTERS)] = None
+    texture_wrap: Optional[_WrapModes] = None
+    texture_filter: Optional[_Filter] = None
     uv_scale: Optional[_seq(2, scalar=True)] = None
     uv_offset: Optional[_seq(2)] = None
     uv_rotation_degrees: Optional[_Num] = None
@@ -852,6 +868,8 @@ def _describe(err):
     if kind in _BOUNDS:
         name, op = _BOUNDS[kind]
         return loc, f"must be {op} {ctx[name]:g}, got {_got(v)}", False
+    if kind == "string_too_short":
+        return loc, f"expected a non-empty string, got {_got(v)}", False
     if kind == "too_short" or kind == "too_long":
         return loc, f"expected {ctx.get('min_length', ctx.get('max_length'))} items, " \
                     f"got {ctx.get('actual_length')}", False
@@ -1130,8 +1148,14 @@ def load_scene(path, scene_type=None):
 # ================================================================ writing
 
 def _exact_degrees(radians):
-    """Degrees d with math.radians(d) == radians when a nearby double has it."""
+    """Degrees d with math.radians(d) == radians when a nearby double has it: the one with
+    the fewest decimals (30.0, not 29.999999999999996) when several have it."""
     d = math.degrees(radians)
+    if math.isfinite(d):
+        for digits in range(16):
+            short = round(d, digits)
+            if math.radians(short) == radians:
+                return short
     if math.radians(d) == radians:
         return d
     for direction in (math.inf, -math.inf):
@@ -1319,7 +1343,9 @@ class _Writer:
             if (image[:, :, 3] == 1.0).all():
                 image = image[:, :, :3]
             if tex.width * tex.height <= _INLINE_TEXELS:
-                entry = {"pixels": image.tolist()}      # exact: float32 values as doubles
+                grey = image.shape[2] == 3 and (image == image[:, :, :1]).all()
+                # exact: the float32 texels as doubles; one number for a grey texel
+                entry = {"pixels": (image[:, :, 0] if grey else image).tolist()}
             else:
                 entry = {"file": self.image_file(name)}
                 self.images.append((entry["file"], np.round(np.clip(image, 0, 1) * 255)
@@ -1430,7 +1456,11 @@ def save_scene(scene, path):
     uint8 data), else rounded to the nearest k/255 (a texel's alpha stays on its side of
     0.5).
     A material's texture keys are written only when they differ from `Material`'s
-    defaults, the rotation as degrees that read back to the same radians."""
+    defaults, the rotation (like a camera's fovy and a spot's cutoff) as the shortest
+    degrees that read back to the same radians. Every angle made from degrees
+    (``math.radians(d)``) has such degrees, but about 9% of arbitrary doubles have none
+    (``math.radians`` multiplies by pi/180, which skips some doubles): those come back one
+    unit in the last place away."""
     label = os.fsdecode(os.fspath(path))
     target = Path(label)
     folder = Path(os.path.abspath(label)).parent
