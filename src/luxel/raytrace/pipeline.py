@@ -1,0 +1,96 @@
+"""From a Scene to traced pixels: gather the geometry, build the BVH, trace row bands.
+
+    prepare (spheres + triangles + BVH) → camera rays → trace (trace.py) → Frame
+"""
+
+import math
+
+import numpy as np
+
+from ..shading.textures import pack_textures
+from .bvh import build_bvh
+from .trace import render_rows
+
+BANDS = 32  # row bands traced one after another, so a progress callback can report
+
+
+def _analytic_sphere(node, M):
+    """(centre, radius, rotation) when node's mesh is a sphere primitive that M keeps round."""
+    source = node.mesh.source or {}
+    if source.get("primitive") != "sphere":
+        return None
+    A = M[:3, :3]
+    scale = np.cbrt(abs(np.linalg.det(A)))
+    if scale == 0 or not np.allclose(A.T @ A, scale * scale * np.eye(3), atol=1e-9 * scale * scale):
+        return None  # an ellipsoid: trace its triangles
+    if not np.allclose(M[3], (0, 0, 0, 1)):
+        return None
+    return M[:3, 3], float(source.get("radius", 1.0)) * scale, A / scale
+
+
+def prepare_geometry(draw, analytic):
+    """The geometry tuple trace.py reads: BVH arrays over the triangles, the meshes'
+    vertex attributes, and the analytic spheres (centre (S, 3), radius (S,), material
+    (S,), frame (S, 9) local→world rotation, row-major)."""
+    keep = np.ones(len(draw.faces), bool)
+    centres, radii, materials, frames = [], [], [], []
+    if analytic:
+        for node, M, start, end in draw.parts:
+            sphere = _analytic_sphere(node, M)
+            if sphere is None or end == start:
+                continue
+            keep[start:end] = False
+            centres.append(sphere[0])
+            radii.append(sphere[1])
+            materials.append(draw.face_material[start])
+            frames.append(sphere[2].ravel())
+    faces = np.ascontiguousarray(draw.faces[keep]) if not keep.all() else draw.faces
+    bvh = build_bvh(draw.positions, faces)
+    # The BVH reports faces of `faces`; map them back to DrawList faces.
+    face_ids = np.nonzero(keep)[0].astype(np.int32)
+    return (*bvh, draw.positions, draw.normals, draw.uvs, draw.faces[face_ids],
+            draw.face_material[face_ids],
+            np.array(centres, np.float64).reshape(-1, 3), np.array(radii, np.float64),
+            np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9)), face_ids
+
+
+def camera_rays(camera, width, height):
+    """float64[17]: what trace.primary_ray needs (see there) for this camera and image."""
+    V = camera.view_matrix()
+    right, up, back = V[0, :3], V[1, :3], V[2, :3]
+    aspect = width / height
+    if camera.orthographic:
+        half = (camera.height / 2.0 * aspect, camera.height / 2.0)
+    else:
+        t = math.tan(camera.fovy / 2.0)
+        half = (t * aspect, t)
+    return np.concatenate([camera.eye, right, up, -back, [1.0 if camera.orthographic else 0.0],
+                           half, [camera.near, camera.far]])
+
+
+def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
+                    samples=1, shadows=True, fresnel=False, analytic=True, progress=None):
+    """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W))."""
+    geometry, face_ids = prepare_geometry(draw, analytic)
+    lo, hi = (draw.positions.min(0), draw.positions.max(0)) if len(draw.positions) else (0, 0)
+    extent = float(np.linalg.norm(np.asarray(hi) - np.asarray(lo))) or 1.0
+    for c, r in zip(geometry[11], geometry[12]):
+        extent = max(extent, float(np.abs(c).max() + r))
+    eps = 1e-6 * extent  # secondary rays start this far off the surface (no acne)
+    texels, table, n_levels = pack_textures(draw.textures)
+    options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), eps)
+    color = np.zeros((height, width, 3), np.float32)
+    depth = np.ones((height, width), np.float32)
+    face_id = np.full((height, width), -1, np.int32)
+    view_projection = camera.projection_matrix(width / height) @ camera.view_matrix()
+    rays = camera_rays(camera, width, height)
+    bands = np.linspace(0, height, min(BANDS, height) + 1).astype(int)
+    for k in range(len(bands) - 1):
+        render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
+                    geometry, draw.materials, draw.lights, draw.ambient, background,
+                    (texels, table, n_levels), options, color, depth, face_id)
+        if progress is not None:
+            progress(bands[k + 1], height)
+    hit = face_id >= 0
+    face_id[hit] = face_ids[face_id[hit]]
+    return color, depth, face_id

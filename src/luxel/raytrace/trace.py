@@ -1,0 +1,313 @@
+"""The Whitted ray tracer (SPEC §6): the same scenes and the same illumination model.
+
+    colour = local + kr · colour(reflected ray) + kt · colour(refracted ray)
+
+where ``local`` is eq. (26) (``shading.illumination.illuminate_parts``) with each light
+weighted by how much of it reaches the point along a shadow ray. The recursion is an
+explicit stack of pending rays, each with the weight (product of kr / kt on its way
+from the eye) its colour is added with — the same sum, no Python recursion.
+
+Geometry: triangle meshes through a BVH (bvh.py), and analytic spheres: a node whose
+mesh is ``lx.primitives.sphere(...)`` and whose transform keeps it round (rotation,
+uniform scale, translation) is traced as the exact sphere, with the exact normal at
+every point — the notes' brute-force shading (SPEC §4). ``analytic=False`` traces its
+triangles instead.
+
+Inside or outside is decided in one place, ``_orient``: from the sign of the ray
+against the geometric normal. Surfaces are two-sided (the normal is turned towards the
+incoming ray, as POV-Ray does).
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE,
+                                    MAT_TRANSPARENCY, MAT_WRAP_S, MAT_WRAP_T, illuminate_parts,
+                                    incidence, material_uv, modulate)
+from ..shading.textures import sample
+from ..shading.vec import cross, dot, normalize, reflect, refract, sub
+from .bvh import closest_hit
+from .intersect import ray_sphere
+
+MISS = 0
+TRIANGLE = 1
+SPHERE = 2
+
+STACK = 64          # pending rays per pixel; a ray pushes at most two, so depth <= 30 fits
+SHADOW_STEPS = 32   # transparent surfaces one shadow ray may cross
+ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
+
+
+@njit(cache=True)
+def nearest_hit(o, d, tmin, tmax, geometry):
+    """The closest surface along o + t d, tmin < t < tmax → (t, kind, index, b1, b2)."""
+    lo, hi, first, count, order, tri, _, _, _, _, _, centres, radii, _, _ = geometry
+    t, face, b1, b2 = closest_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax)
+    kind = TRIANGLE if face >= 0 else MISS
+    index = face
+    limit = t if kind == TRIANGLE else tmax
+    for s in range(radii.shape[0]):
+        ts = ray_sphere(o, d, (centres[s, 0], centres[s, 1], centres[s, 2]), radii[s], tmin, limit)
+        if ts < limit:
+            t, kind, index, limit = ts, SPHERE, s, ts
+    return t, kind, index, b1, b2
+
+
+@njit(cache=True)
+def surface(kind, index, b1, b2, P, geometry):
+    """At hit point P: (geometric normal, shading normal, material index, u, v)."""
+    _, _, _, _, _, _, positions, normals, uvs, faces, face_material, centres, radii, \
+        sphere_material, sphere_frame = geometry
+    if kind == SPHERE:
+        c = (centres[index, 0], centres[index, 1], centres[index, 2])
+        n = normalize(sub(P, c))
+        # Local coordinates of the primitive, for its (u, v) (geometry.primitives.sphere).
+        f = sphere_frame[index]
+        x = f[0] * n[0] + f[3] * n[1] + f[6] * n[2]
+        y = f[1] * n[0] + f[4] * n[1] + f[7] * n[2]
+        z = f[2] * n[0] + f[5] * n[1] + f[8] * n[2]
+        u = 0.5 + math.atan2(x, z) / (2.0 * math.pi)
+        v = 0.5 + math.asin(min(max(y, -1.0), 1.0)) / math.pi
+        return n, n, sphere_material[index], u, v
+    i, j, k = faces[index, 0], faces[index, 1], faces[index, 2]
+    a = (positions[i, 0], positions[i, 1], positions[i, 2])
+    b = (positions[j, 0], positions[j, 1], positions[j, 2])
+    c = (positions[k, 0], positions[k, 1], positions[k, 2])
+    ng = normalize(cross(sub(b, a), sub(c, a)))
+    b0 = 1.0 - b1 - b2
+    n = normalize((b0 * normals[i, 0] + b1 * normals[j, 0] + b2 * normals[k, 0],
+                   b0 * normals[i, 1] + b1 * normals[j, 1] + b2 * normals[k, 1],
+                   b0 * normals[i, 2] + b1 * normals[j, 2] + b2 * normals[k, 2]))
+    u = b0 * uvs[i, 0] + b1 * uvs[j, 0] + b2 * uvs[k, 0]
+    v = b0 * uvs[i, 1] + b1 * uvs[j, 1] + b2 * uvs[k, 1]
+    return ng, n, face_material[index], u, v
+
+
+@njit(cache=True)
+def _orient(d, ng, n):
+    """The one place inside vs outside is decided: a ray arrives from outside when it runs
+    against the geometric normal. Returns (entering, ng, n) with both normals turned to
+    face the incoming ray (two-sided surfaces)."""
+    if dot(d, ng) < 0.0:
+        return True, ng, n
+    return False, (-ng[0], -ng[1], -ng[2]), (-n[0], -n[1], -n[2])
+
+
+@njit(cache=True)
+def _offset(P, n, eps):
+    return (P[0] + eps * n[0], P[1] + eps * n[1], P[2] + eps * n[2])
+
+
+@njit(cache=True)
+def transmission(P, light, geometry, materials, eps):
+    """How much of ``light`` reaches P, per channel: 1 unblocked, 0 behind an opaque
+    surface, and the product of the kt of every transparent surface crossed (shadow rays
+    are not bent, SPEC §6)."""
+    L, dist, factor = incidence(light, P)
+    if factor == 0.0:
+        return (0.0, 0.0, 0.0)
+    tr, tg, tb = 1.0, 1.0, 1.0
+    o = P
+    remaining = dist
+    for _ in range(SHADOW_STEPS):
+        t, kind, index, b1, b2 = nearest_hit(o, L, eps, remaining, geometry)
+        if kind == MISS:
+            return (tr, tg, tb)
+        H = (o[0] + t * L[0], o[1] + t * L[1], o[2] + t * L[2])
+        m = surface(kind, index, b1, b2, H, geometry)[2]
+        tr *= materials[m, MAT_TRANSPARENCY]
+        tg *= materials[m, MAT_TRANSPARENCY + 1]
+        tb *= materials[m, MAT_TRANSPARENCY + 2]
+        if tr == 0.0 and tg == 0.0 and tb == 0.0:
+            return (0.0, 0.0, 0.0)
+        o = H
+        remaining -= t
+    return (0.0, 0.0, 0.0)
+
+
+@njit(cache=True)
+def schlick(cos_i, n1, n2):
+    """Schlick's approximation of the Fresnel reflectance (SPEC §3 extensions)."""
+    r0 = (n1 - n2) / (n1 + n2)
+    r0 *= r0
+    return r0 + (1.0 - r0) * (1.0 - cos_i) ** 5
+
+
+@njit(cache=True)
+def _push(stack, sp, o, d, w, depth, tmin, tmax):
+    stack[sp, 0], stack[sp, 1], stack[sp, 2] = o
+    stack[sp, 3], stack[sp, 4], stack[sp, 5] = d
+    stack[sp, 6], stack[sp, 7], stack[sp, 8] = w
+    stack[sp, 9] = depth
+    stack[sp, 10] = tmin
+    stack[sp, 11] = tmax
+    return sp + 1
+
+
+@njit(cache=True)
+def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, textures, options,
+          stack, visibility):
+    """The colour seen along one primary ray, and what it hit first (t, face id).
+
+    options = (max_depth, specular_model, shadows, fresnel, eps); textures = (texels,
+    table, n_levels); stack float64 (STACK, 12) and visibility float64 (n_lights, 3) are
+    scratch space.
+    """
+    max_depth, specular_model, shadows, fresnel, eps = options
+    texels, table, n_levels = textures
+    r = g = b = 0.0
+    first_t = math.inf
+    first_id = -1
+    sp = _push(stack, 0, o, d, (1.0, 1.0, 1.0), 0, tmin, tmax)
+    while sp > 0:
+        sp -= 1
+        o = (stack[sp, 0], stack[sp, 1], stack[sp, 2])
+        d = (stack[sp, 3], stack[sp, 4], stack[sp, 5])
+        w = (stack[sp, 6], stack[sp, 7], stack[sp, 8])
+        depth = int(stack[sp, 9])
+        t, kind, index, b1, b2 = nearest_hit(o, d, stack[sp, 10], stack[sp, 11], geometry)
+        if depth == 0:
+            first_t = t
+            first_id = index if kind == TRIANGLE else (ANALYTIC_ID if kind == SPHERE else -1)
+        if kind == MISS:
+            r += w[0] * background[0]
+            g += w[1] * background[1]
+            b += w[2] * background[2]
+            continue
+        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+        ng, n, m, u, v = surface(kind, index, b1, b2, P, geometry)
+        entering, ng, n = _orient(d, ng, n)
+        material = materials[m]
+        D = normalize(d)
+        V = (-D[0], -D[1], -D[2])
+        outside = _offset(P, ng, eps)  # the side the ray came from
+        for li in range(lights.shape[0]):
+            if shadows:
+                s = transmission(outside, lights[li], geometry, materials, eps)
+                visibility[li, 0], visibility[li, 1], visibility[li, 2] = s
+            else:
+                visibility[li, 0] = visibility[li, 1] = visibility[li, 2] = 1.0
+        base, extra = illuminate_parts(P, n, V, material, lights, ambient, specular_model,
+                                       visibility)
+        tex = int(material[MAT_TEXTURE])
+        if tex >= 0:
+            tu, tv = material_uv(material, u, v)
+            texel = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
+                           int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), tu, tv,
+                           0.0, 0.0, 0.0, 0.0)
+            local = modulate(texel, base, extra)
+        else:
+            local = (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])
+        r += w[0] * local[0]
+        g += w[1] * local[1]
+        b += w[2] * local[2]
+        if depth >= max_depth or sp + 2 > stack.shape[0]:
+            continue  # a ray beyond max_depth returns black
+        kr = (material[MAT_REFLECTIVITY], material[MAT_REFLECTIVITY + 1],
+              material[MAT_REFLECTIVITY + 2])
+        kt = (material[MAT_TRANSPARENCY], material[MAT_TRANSPARENCY + 1],
+              material[MAT_TRANSPARENCY + 2])
+        mirror = reflect(V, n)  # eq. (29) applied to the view direction
+        if kt[0] > 0.0 or kt[1] > 0.0 or kt[2] > 0.0:
+            ior = material[MAT_IOR]
+            eta = 1.0 / ior if entering else ior
+            T, ok = refract(D, n, eta)
+            if ok:
+                f = 0.0
+                if fresnel:
+                    n1, n2 = (1.0, ior) if entering else (ior, 1.0)
+                    c = -dot(D, n) if n1 <= n2 else -dot(T, n)
+                    f = schlick(c, n1, n2)
+                kr = (kr[0] + kt[0] * f, kr[1] + kt[1] * f, kr[2] + kt[2] * f)
+                wt = (w[0] * kt[0] * (1.0 - f), w[1] * kt[1] * (1.0 - f), w[2] * kt[2] * (1.0 - f))
+                sp = _push(stack, sp, _offset(P, ng, -eps), T, wt, depth + 1, 0.0, math.inf)
+            else:  # total internal reflection: the internal mirror ray, at full weight
+                sp = _push(stack, sp, outside, mirror, w, depth + 1, 0.0, math.inf)
+        if kr[0] > 0.0 or kr[1] > 0.0 or kr[2] > 0.0:
+            wr = (w[0] * kr[0], w[1] * kr[1], w[2] * kr[2])
+            sp = _push(stack, sp, outside, mirror, wr, depth + 1, 0.0, math.inf)
+    return (r, g, b), first_t, first_id
+
+
+@njit(cache=True)
+def _jitter(x, y, k):
+    """A deterministic pseudo-random number in [0, 1) from three integers (a hash)."""
+    h = (x * 73856093) ^ (y * 19349663) ^ (k * 83492791)
+    h = (h ^ (h >> 13)) * 1274126177
+    h = h ^ (h >> 16)
+    return (h & 0xFFFFFF) / 16777216.0
+
+
+@njit(cache=True)
+def primary_ray(camera, sx, sy, width, height):
+    """The ray through window point (sx, sy) (y up) of the same camera the rasterizer uses.
+
+    camera = eye (3), right (3), up (3), forward (3) (world), orthographic flag, half
+    extents (tan(fovy/2)·aspect, tan(fovy/2)) or the ortho half width/height, near, far.
+    A perspective ray's direction has unit length along forward, so t is eye-space depth
+    and [near, far] clips exactly as the rasterizer's planes do.
+    """
+    px = 2.0 * sx / width - 1.0
+    py = 2.0 * sy / height - 1.0
+    ex, ey = px * camera[13], py * camera[14]
+    ortho = camera[12] != 0.0
+    o0, o1, o2 = camera[0], camera[1], camera[2]
+    if ortho:
+        o = (o0 + ex * camera[3] + ey * camera[6], o1 + ex * camera[4] + ey * camera[7],
+             o2 + ex * camera[5] + ey * camera[8])
+        d = (camera[9], camera[10], camera[11])
+    else:
+        o = (o0, o1, o2)
+        d = (camera[9] + ex * camera[3] + ey * camera[6], camera[10] + ex * camera[4] + ey * camera[7],
+             camera[11] + ex * camera[5] + ey * camera[8])
+    return o, d, camera[15], camera[16]
+
+
+@njit(cache=True, parallel=True)
+def render_rows(row0, row1, width, height, samples, camera, view_projection, geometry, materials,
+                lights, ambient, background, textures, options, color, depth, face_id):
+    """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
+    jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
+    color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
+    float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
+    face_id int32 (H, W)."""
+    for row in prange(row0, row1):
+        stack = np.empty((STACK, 12))
+        visibility = np.ones((lights.shape[0], 3))
+        j = height - 1 - row  # window y from the bottom
+        for i in range(width):
+            r = g = b = 0.0
+            for sy in range(samples):
+                for sx in range(samples):
+                    if samples == 1:
+                        fx = fy = 0.5
+                    else:
+                        k = sy * samples + sx
+                        fx = (sx + _jitter(i, j, 2 * k)) / samples
+                        fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
+                    o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
+                    c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
+                                      background, textures, options, stack, visibility)
+                    r += min(max(c[0], 0.0), 1.0)
+                    g += min(max(c[1], 0.0), 1.0)
+                    b += min(max(c[2], 0.0), 1.0)
+                    if sx == 0 and sy == 0:
+                        o, d, tmin, tmax = primary_ray(camera, i + 0.5, j + 0.5, width, height)
+                        if samples != 1:
+                            c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights,
+                                              ambient, background, textures,
+                                              (0, options[1], False, False, options[4]), stack,
+                                              visibility)
+                        face_id[row, i] = fid
+                        if fid != -1:
+                            P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+                            M = view_projection
+                            cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
+                            cw = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
+                            depth[row, i] = 0.5 * (cz / cw + 1.0)
+            n = samples * samples
+            color[row, i, 0] = r / n
+            color[row, i, 1] = g / n
+            color[row, i, 2] = b / n
