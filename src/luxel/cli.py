@@ -23,7 +23,7 @@ from PIL import Image
 
 from . import __version__
 from .errors import LuxelError
-from .render import MAX_SIZE
+from .render import MAX_SIZE, RENDERERS
 
 EXIT_USAGE = 2  # bad input of any kind: option values, scene data, unwritable output
 
@@ -619,11 +619,47 @@ class _Spinner:
         if self.console is None:
             return False
         with self.lock:
-            self.timer.cancel()
+            if self.timer is not None:
+                self.timer.cancel()
             self.timer = None
             if self.status is not None:
                 self.status.stop()
                 self.status = None
+        return False
+
+
+class _RayProgress:
+    """The ray tracer's progress bar (rows done, primary rays/s, time left) on a terminal,
+    shown once a render has run for more than about a second; otherwise nothing. Called
+    as progress(rows_done, rows) between row bands."""
+
+    def __init__(self, console, spinner, rays_per_row, delay=1.0):
+        self.console, self.spinner, self.rays_per_row = console, spinner, rays_per_row
+        self.delay, self.bar, self.task = delay, None, None
+
+    def __enter__(self):
+        self.start = time.perf_counter()
+        return self if self.console is not None else None
+
+    def __call__(self, done, total):
+        elapsed = time.perf_counter() - self.start
+        if self.bar is None:
+            if elapsed < self.delay or done >= total:
+                return
+            from rich.progress import (BarColumn, MofNCompleteColumn, Progress, TextColumn,
+                                       TimeRemainingColumn)
+            self.spinner.__exit__(None, None, None)  # the bar replaces the spinner
+            self.bar = Progress(TextColumn("luxel render: rows"), BarColumn(),
+                                MofNCompleteColumn(), TextColumn("{task.fields[rate]}"),
+                                TimeRemainingColumn(), console=self.console, transient=True)
+            self.bar.start()
+            self.task = self.bar.add_task("trace", total=total, rate="")
+        rate = done * self.rays_per_row / max(elapsed, 1e-9) / 1e6
+        self.bar.update(self.task, completed=done, rate=f"{rate:.2f} Mrays/s")
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
         return False
 
 
@@ -657,8 +693,22 @@ SCENE_FILE = click.Path(dir_okay=True, path_type=str)
                    "as classic OpenGL does).")
 @click.option("--cull/--no-cull", default=True, show_default=True,
               help="Back-face culling: --no-cull also draws triangles seen from behind "
-                   "(open meshes, single-sided planes seen from below).")
-def render(scene, output, width, height, shading, specular, camera_name, srgb, cull):
+                   "(open meshes, single-sided planes seen from below). Rasterizer only.")
+@click.option("--renderer", type=click.Choice(RENDERERS, case_sensitive=False), default="raster",
+              show_default=True,
+              help="'raster': the z-buffer pipeline with --shading; 'raytrace': the Whitted ray "
+                   "tracer (shadows, mirror reflection, refraction; SPEC §6).")
+@click.option("--max-depth", type=click.IntRange(0, 30), default=5, show_default=True,
+              help="Ray tracer: reflection/refraction bounces; a ray beyond them returns black.")
+@click.option("--samples", type=click.IntRange(1, 1024), default=1, show_default=True,
+              help="Ray tracer: samples per pixel, a square number (1, 4, 9, 16, ...) laid out "
+                   "as a jittered grid; 1 traces the pixel centre.")
+@click.option("--shadows/--no-shadows", default=True, show_default=True,
+              help="Ray tracer: shadow rays (transparent occluders pass kt of the light).")
+@click.option("--fresnel", is_flag=True, default=False,
+              help="Ray tracer: Schlick's Fresnel weights for reflection and refraction.")
+def render(scene, output, width, height, shading, specular, camera_name, srgb, cull, renderer,
+           max_depth, samples, shadows, fresnel):
     """Render the scene file SCENE (luxel's YAML scene format, or JSON in the same
     structure) through one of its cameras and write one image.
 
@@ -680,15 +730,20 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
         loaded = _load_scene(scene)
         name, camera = pick_camera(loaded, scene, camera_name)
         triangles = sum(node.mesh.triangle_count for node, _, _ in loaded.nodes())
-        spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {shading}")
+        what = shading if renderer == "raster" else "ray traced"
+        spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {what}")
         rendered = time.perf_counter()
-        frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
-                             specular=specular, cull_backfaces=cull)
+        with _RayProgress(console, spinner, width * samples) as progress:
+            frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
+                                 specular=specular, cull_backfaces=cull, renderer=renderer,
+                                 max_depth=max_depth, samples=samples, shadows=shadows,
+                                 fresnel=fresnel, progress=progress)
         rendered = time.perf_counter() - rendered
         spinner.update(f"luxel render: writing {output}")
         _write(lambda _, path: frame.save(path, srgb=srgb), None, output)
     seconds = time.perf_counter() - start
-    click.echo(f"wrote {output} ({width}x{height}, {triangles:,} triangles, {shading} shading, "
+    how = f"{shading} shading" if renderer == "raster" else f"ray traced, depth {max_depth}"
+    click.echo(f"wrote {output} ({width}x{height}, {triangles:,} triangles, {how}, "
                f"camera {name!r}) in {seconds:.2f} s (render {rendered:.2f} s)")
 
 
