@@ -140,6 +140,11 @@ class Mesh:
                     f"Mesh: uvs has {len(uv)} rows, but there are {V} vertices"
                 )
             self.uvs = uv
+        # A mesh is a value: its arrays are read-only, so renderers may cache what they
+        # derive from it (Scene.flatten does) and sharing one mesh between nodes is safe.
+        for a in (self.positions, self.faces, self.normals, self.uvs):
+            if a is not None:
+                a.flags.writeable = False
 
     @staticmethod
     def _check_faces(faces, vertex_count: int) -> np.ndarray:

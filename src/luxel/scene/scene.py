@@ -107,6 +107,35 @@ class DrawList:
     parts: list
 
 
+def _concatenate(nodes, material_index):
+    """World-space vertex and face arrays of ``(node, world matrix, material)`` triples:
+    (positions (V, 3), normals (V, 3), uvs (V, 2), faces int32 (F, 3), face_material
+    int32 (F,), parts), each array read-only."""
+    positions, normals, uvs, faces, face_material, parts = [], [], [], [], [], []
+    base = base_face = 0
+    for node, M, material in nodes:
+        mesh = node.mesh
+        positions.append(_transform_points(M, mesh.positions))
+        normals.append(_transform_normals(M, mesh.normals))
+        uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
+        # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
+        corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
+        faces.append(corners + base)
+        face_material.append(np.full(len(mesh.faces), material_index[id(material)], np.int32))
+        parts.append((node, M, base_face, base_face + mesh.triangle_count))
+        base += mesh.vertex_count
+        base_face += mesh.triangle_count
+    if not nodes:
+        arrays = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((0, 3), np.int32),
+                  np.zeros(0, np.int32))
+    else:
+        arrays = (np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
+                  np.concatenate(faces).astype(np.int32), np.concatenate(face_material))
+    for a in arrays:
+        a.flags.writeable = False
+    return (*arrays, parts)
+
+
 class Scene:
     """Meshes placed by a scene graph, lit by lights, over an ambient intensity Ia (eq. 20).
 
@@ -120,6 +149,7 @@ class Scene:
         self.background = _check.colour("Scene", "background", background)
         self.root = Node(name="root")
         self.lights = []
+        self._geometry = None  # (key, arrays) cached by flatten
         self.cameras = {}
 
     @classmethod
@@ -152,12 +182,16 @@ class Scene:
         return [(n, M, m) for n, M, m in self.root.walk() if n.mesh is not None]
 
     def flatten(self):
-        """One world-space DrawList of every mesh in the graph."""
+        """One world-space DrawList of every mesh in the graph.
+
+        The geometry (positions, normals, uvs, faces, face materials) is cached and
+        reused while the graph holds the same meshes, world matrices and materials in the
+        same order — meshes are read-only, so that is all it depends on. Materials, lights
+        and the ambient are packed afresh every time (they may be edited in place).
+        """
         materials, material_index, textures, texture_index = [], {}, [], {}
-        positions, normals, uvs, faces, face_material, parts = [], [], [], [], [], []
-        base = base_face = 0
-        for node, M, material in self.nodes():
-            mesh = node.mesh
+        nodes = self.nodes()
+        for _, _, material in nodes:
             if id(material) not in material_index:
                 material_index[id(material)] = len(materials)
                 tex = material.texture
@@ -165,25 +199,13 @@ class Scene:
                     texture_index[id(tex)] = len(textures)
                     textures.append(tex)
                 materials.append(material.pack(texture_index.get(id(tex), -1)))
-            positions.append(_transform_points(M, mesh.positions))
-            normals.append(_transform_normals(M, mesh.normals))
-            uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
-            # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
-            corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
-            faces.append(corners + base)
-            face_material.append(np.full(len(mesh.faces), material_index[id(material)], np.int32))
-            base += mesh.vertex_count
-            parts.append((node, M, base_face, base_face + mesh.triangle_count))
-            base_face += mesh.triangle_count
-        if not positions:
-            return DrawList(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)),
-                            np.zeros((0, 3), np.int32), np.zeros(0, np.int32),
-                            np.stack([DEFAULT_MATERIAL.pack()]), pack_lights(self.lights),
-                            self.ambient, [], [])
-        return DrawList(np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
-                        np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
-                        np.stack(materials), pack_lights(self.lights), self.ambient, textures,
-                        parts)
+        materials = np.stack(materials) if materials else np.stack([DEFAULT_MATERIAL.pack()])
+        key = [(id(node.mesh), M.tobytes(), material_index[id(m)]) for node, M, m in nodes]
+        if self._geometry is None or self._geometry[0] != key:
+            self._geometry = (key, _concatenate(nodes, material_index))
+        positions, normals, uvs, faces, face_material, parts = self._geometry[1]
+        return DrawList(positions, normals, uvs, faces, face_material, materials,
+                        pack_lights(self.lights), self.ambient, textures, parts)
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
