@@ -43,9 +43,19 @@ class Fragments:
     coverage: np.ndarray
 
 
+@njit(cache=True, parallel=True)
+def _project(positions, M):
+    clip = np.empty((positions.shape[0], 4))
+    for v in prange(positions.shape[0]):
+        x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
+        for r in range(4):
+            clip[v, r] = M[r, 0] * x + M[r, 1] * y + M[r, 2] * z + M[r, 3]
+    return clip
+
+
 def vertex_stage(positions, view_projection):
     """World positions (V, 3) → clip coordinates (V, 4): clip = P · V · p."""
-    return np.ascontiguousarray(positions @ view_projection[:, :3].T + view_projection[:, 3])
+    return _project(positions, np.ascontiguousarray(view_projection, dtype=np.float64))
 
 
 def clip_stage(clip, faces, width, height):
