@@ -4,6 +4,7 @@
 """
 
 import math
+import weakref
 
 import numpy as np
 
@@ -54,6 +55,23 @@ def prepare_geometry(draw, analytic):
             np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9)), face_ids
 
 
+_PREPARED = {}  # (id(positions), id(faces), analytic) -> (weakrefs, geometry, face_ids)
+
+
+def cached_geometry(draw, analytic):
+    """prepare_geometry, reused while the DrawList's (read-only, cached by Scene.flatten)
+    arrays are the same objects — so a BVH is built once per scene, not once per frame."""
+    key = (id(draw.positions), id(draw.faces), bool(analytic))
+    hit = _PREPARED.get(key)
+    if hit is not None and hit[0][0]() is draw.positions and hit[0][1]() is draw.faces:
+        return hit[1], hit[2]
+    geometry, face_ids = prepare_geometry(draw, analytic)
+    if len(_PREPARED) >= 4:
+        _PREPARED.pop(next(iter(_PREPARED)))
+    _PREPARED[key] = ((weakref.ref(draw.positions), weakref.ref(draw.faces)), geometry, face_ids)
+    return geometry, face_ids
+
+
 def camera_rays(camera, width, height):
     """float64[17]: what trace.primary_ray needs (see there) for this camera and image."""
     V = camera.view_matrix()
@@ -71,7 +89,7 @@ def camera_rays(camera, width, height):
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
                     samples=1, shadows=True, fresnel=False, analytic=True, progress=None):
     """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W))."""
-    geometry, face_ids = prepare_geometry(draw, analytic)
+    geometry, face_ids = cached_geometry(draw, analytic)
     lo, hi = (draw.positions.min(0), draw.positions.max(0)) if len(draw.positions) else (0, 0)
     extent = float(np.linalg.norm(np.asarray(hi) - np.asarray(lo))) or 1.0
     for c, r in zip(geometry[11], geometry[12]):

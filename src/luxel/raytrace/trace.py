@@ -28,7 +28,7 @@ from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_T
                                     incidence, material_uv, modulate)
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, reflect, refract, sub
-from .bvh import closest_hit
+from .bvh import STACK_SIZE, closest_hit_stack
 from .intersect import ray_sphere
 
 MISS = 0
@@ -41,10 +41,12 @@ ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
 
 
 @njit(cache=True)
-def nearest_hit(o, d, tmin, tmax, geometry):
-    """The closest surface along o + t d, tmin < t < tmax → (t, kind, index, b1, b2)."""
+def nearest_hit(o, d, tmin, tmax, geometry, scratch):
+    """The closest surface along o + t d, tmin < t < tmax → (t, kind, index, b1, b2).
+    scratch: the BVH traversal stacks (int32 (STACK_SIZE,), float64 (STACK_SIZE,))."""
     lo, hi, first, count, order, tri, _, _, _, _, _, centres, radii, _, _ = geometry
-    t, face, b1, b2 = closest_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax)
+    t, face, b1, b2 = closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax,
+                                        scratch[0], scratch[1])
     kind = TRIANGLE if face >= 0 else MISS
     index = face
     limit = t if kind == TRIANGLE else tmax
@@ -101,7 +103,7 @@ def _offset(P, n, eps):
 
 
 @njit(cache=True)
-def transmission(P, light, geometry, materials, eps):
+def transmission(P, light, geometry, materials, eps, scratch):
     """How much of ``light`` reaches P, per channel: 1 unblocked, 0 behind an opaque
     surface, and the product of the kt of every transparent surface crossed (shadow rays
     are not bent, SPEC §6)."""
@@ -112,7 +114,7 @@ def transmission(P, light, geometry, materials, eps):
     o = P
     remaining = dist
     for _ in range(SHADOW_STEPS):
-        t, kind, index, b1, b2 = nearest_hit(o, L, eps, remaining, geometry)
+        t, kind, index, b1, b2 = nearest_hit(o, L, eps, remaining, geometry, scratch)
         if kind == MISS:
             return (tr, tg, tb)
         H = (o[0] + t * L[0], o[1] + t * L[1], o[2] + t * L[2])
@@ -148,12 +150,12 @@ def _push(stack, sp, o, d, w, depth, tmin, tmax):
 
 @njit(cache=True)
 def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, textures, options,
-          stack, visibility):
+          stack, visibility, scratch):
     """The colour seen along one primary ray, and what it hit first (t, face id).
 
     options = (max_depth, specular_model, shadows, fresnel, eps); textures = (texels,
-    table, n_levels); stack float64 (STACK, 12) and visibility float64 (n_lights, 3) are
-    scratch space.
+    table, n_levels); stack float64 (STACK, 12), visibility float64 (n_lights, 3) and
+    scratch (the BVH stacks) are scratch space.
     """
     max_depth, specular_model, shadows, fresnel, eps = options
     texels, table, n_levels = textures
@@ -167,7 +169,8 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         d = (stack[sp, 3], stack[sp, 4], stack[sp, 5])
         w = (stack[sp, 6], stack[sp, 7], stack[sp, 8])
         depth = int(stack[sp, 9])
-        t, kind, index, b1, b2 = nearest_hit(o, d, stack[sp, 10], stack[sp, 11], geometry)
+        t, kind, index, b1, b2 = nearest_hit(o, d, stack[sp, 10], stack[sp, 11], geometry,
+                                             scratch)
         if depth == 0:
             first_t = t
             first_id = index if kind == TRIANGLE else (ANALYTIC_ID if kind == SPHERE else -1)
@@ -185,7 +188,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         outside = _offset(P, ng, eps)  # the side the ray came from
         for li in range(lights.shape[0]):
             if shadows:
-                s = transmission(outside, lights[li], geometry, materials, eps)
+                s = transmission(outside, lights[li], geometry, materials, eps, scratch)
                 visibility[li, 0], visibility[li, 1], visibility[li, 2] = s
             else:
                 visibility[li, 0] = visibility[li, 1] = visibility[li, 2] = 1.0
@@ -276,6 +279,7 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
     for row in prange(row0, row1):
         stack = np.empty((STACK, 12))
         visibility = np.ones((lights.shape[0], 3))
+        scratch = (np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
         j = height - 1 - row  # window y from the bottom
         for i in range(width):
             r = g = b = 0.0
@@ -289,7 +293,7 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
                         fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
                     o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
                     c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
-                                      background, textures, options, stack, visibility)
+                                      background, textures, options, stack, visibility, scratch)
                     r += min(max(c[0], 0.0), 1.0)
                     g += min(max(c[1], 0.0), 1.0)
                     b += min(max(c[2], 0.0), 1.0)
@@ -299,7 +303,7 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
                             c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights,
                                               ambient, background, textures,
                                               (0, options[1], False, False, options[4]), stack,
-                                              visibility)
+                                              visibility, scratch)
                         face_id[row, i] = fid
                         if fid != -1:
                             P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
