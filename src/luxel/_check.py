@@ -36,9 +36,11 @@ def number(owner, name, value, low=-math.inf, high=math.inf, low_open=False, hig
         x = float(value)
     except (TypeError, ValueError):
         raise LuxelError(f"{owner}: {name} must be a number, got {value!r}") from None
+    if not math.isfinite(x):
+        raise LuxelError(f"{owner}: {name} must be a finite number, got {value!r}")
     too_low = x <= low if low_open else x < low
     too_high = x >= high if high_open else x > high
-    if not math.isfinite(x) or too_low or too_high:
+    if too_low or too_high:
         lo = "(" if low_open else "["
         hi = ")" if high_open else "]"
         raise LuxelError(f"{owner}: {name} must be in {lo}{low:g}, {high:g}{hi}, got {value!r}")

@@ -9,16 +9,20 @@ from ..shading import illumination as il
 from ..shading import textures as tx
 
 
+def _choice(name, value, options):
+    if not isinstance(value, str) or value not in options:
+        raise LuxelError(f"Material: unknown {name} {value!r}; choose one of "
+                         + ", ".join(repr(m) for m in options))
+    return value
+
+
 def _wrap_modes(value):
-    """("repeat"|"clamp"|"mirror") for both s and t, or a pair (s, t) -> (code_s, code_t)."""
-    pair = (value, value) if isinstance(value, str) else tuple(value)
-    if len(pair) != 2:
+    """"repeat" | "clamp" | "mirror" for both s and t, or a pair (s, t)."""
+    if isinstance(value, str):
+        value = (value, value)
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
         raise LuxelError(f"Material: texture_wrap must be a mode or a pair (s, t), got {value!r}")
-    for mode in pair:
-        if mode not in tx.WRAP_MODES:
-            raise LuxelError(f"Material: unknown texture_wrap {mode!r}; choose one of "
-                             + ", ".join(repr(m) for m in tx.WRAP_MODES))
-    return pair
+    return tuple(_choice("texture_wrap", mode, tx.WRAP_MODES) for mode in value)
 
 
 class Material:
@@ -54,11 +58,10 @@ class Material:
                              f"got {type(texture).__name__}")
         self.texture = texture
         self.texture_wrap = _wrap_modes(texture_wrap)
-        if texture_filter not in tx.FILTERS:
-            raise LuxelError(f"Material: unknown texture_filter {texture_filter!r}; choose one of "
-                             + ", ".join(repr(m) for m in tx.FILTERS))
-        self.texture_filter = texture_filter
-        self.uv_scale = _check.vector("Material", "uv_scale", np.broadcast_to(uv_scale, 2), size=2)
+        self.texture_filter = _choice("texture_filter", texture_filter, tx.FILTERS)
+        if np.ndim(uv_scale) == 0:
+            uv_scale = (uv_scale, uv_scale)
+        self.uv_scale = _check.vector("Material", "uv_scale", uv_scale, size=2)
         self.uv_offset = _check.vector("Material", "uv_offset", uv_offset, size=2)
         self.uv_rotation = _check.number("Material", "uv_rotation", uv_rotation)
         self.reflectivity = _check.colour("Material", "reflectivity", reflectivity)

@@ -43,6 +43,7 @@ and as plain Python with ``NUMBA_DISABLE_JIT=1``. They return float (r, g, b, a)
 """
 
 import math
+import os
 from pathlib import Path
 
 import numpy as np
@@ -333,6 +334,8 @@ class Texture:
         """Read an image file with Pillow (PNG, JPEG, anything it reads); name = the file stem."""
         from PIL import Image
 
+        if not isinstance(path, (str, os.PathLike)) or not str(path):
+            raise LuxelError(f"Texture.load: path must be a file name, got {path!r}")
         p = Path(path)
         if not p.exists():
             raise LuxelError(f"{path}: no such file")
