@@ -20,9 +20,12 @@
 #
 # The sun's light is a point light at its centre; the sun's own surface shows its
 # `emission`, the planets are lit on the side facing it (their night sides get only the
-# small ambient term, eq. 20).
+# small ambient term, eq. 20). For the ray tracer, whose shadow rays would otherwise be
+# stopped by the sun's own sphere round the light, the sun has `transparency: 1`: shadow
+# rays pass through it (the rasterizer ignores the key).
 #
 #     luxel render examples/scene_graph.yaml -o scene_graph.png
+#     luxel render examples/scene_graph.yaml --renderer raytrace -o scene_graph_rt.png
 #     luxel info examples/scene_graph.yaml        # the node paths and inherited materials
 camera:
   eye: [0, 8, 14.5]
@@ -37,7 +40,7 @@ lights:
   # planet (d = 7.2) 8.5 / 8.2.
   - {type: point, position: [0, 0, 0], intensity: [8.5, 8.0, 7.0], d0: 1}
 materials:
-  sun: {diffuse: 0, emission: [1.0, 0.78, 0.32]}
+  sun: {diffuse: 0, emission: [1.0, 0.78, 0.32], transparency: 1}   # lets the light out
   path: {diffuse: 0, emission: [0.16, 0.17, 0.22]}      # faint orbit lines: emission only
   rock: {diffuse: [0.55, 0.53, 0.5], specular: 0.1, shininess: 8}
   ocean: {diffuse: [0.16, 0.36, 0.75], specular: 0.6, shininess: 40}

@@ -4,14 +4,19 @@
     python scripts/gallery.py bunny teapot    # only these (gallery.md is rewritten all the same)
 
 This is what a maintainer runs to refresh the gallery after changing an example (or the
-renderer): each example is rendered through its default camera (the first in the file)
-with Phong shading at 480 x 360, except those in STRIPS, which are rendered once per
-shading mode into a labelled flat | Gouraud | Phong strip of 320 x 240 panels (a scene file cannot choose the
-shading mode; the renderer does). docs/gallery.md shows each picture above its scene
-file's text. The PNGs are written atomically and optimised, to keep them small.
+renderer). Each example is rendered through its default camera (the first in the file).
+What is rendered is one table, VARIANTS: an example listed there with several variants
+(a label and the options of `lx.render`, e.g. the shading mode, or the ray tracer) is
+rendered once per variant into a labelled strip of 320 x 240 panels; one with a single
+variant is one 480 x 360 picture with those options (its label, if any, becomes a
+caption line under it); any other example is one 480 x 360 picture, rasterized with
+Phong shading. docs/gallery.md shows each picture above the `luxel render` commands that
+make its panels and the scene file's text. The PNGs are written atomically
+(`luxel.image.save_image`).
 
-Data-backed examples (bunny, teapot) read ../shared/data through paths relative to the
-scene file; if that folder is missing the script stops with the scene file's own error.
+Data-backed examples (bunny, teapot, Spot the cow) read ../shared/data through paths
+relative to the scene file; if that folder is missing the script stops with the scene
+file's own error.
 """
 
 import argparse
@@ -22,10 +27,9 @@ import tempfile
 import time
 from pathlib import Path
 
-from PIL import Image
-
 import luxel as lx
 from luxel.demo import compose_strip
+from luxel.image import save_image
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
@@ -33,17 +37,55 @@ IMAGES = ROOT / "docs" / "images" / "gallery"
 PAGE = ROOT / "docs" / "gallery.md"
 
 WIDTH, HEIGHT = 480, 360                 # a single picture
-PANEL_WIDTH, PANEL_HEIGHT = 320, 240     # each panel of a strip (the strip is 3 wide)
-STRIPS = {"shading_modes"}               # examples shown as flat | Gouraud | Phong
-PANELS = (("flat", "flat"), ("gouraud", "Gouraud"), ("phong", "Phong"))
+PANEL_WIDTH, PANEL_HEIGHT = 320, 240     # each panel of a strip
+
+RAY = dict(renderer="raytrace", samples=4)          # the ray tracer, 2 x 2 samples a pixel
+
+#: example -> [(label, options of lx.render)]: several variants make a labelled strip, one
+#: variant a single picture (its label, if any, a caption line under it). Examples not
+#: listed are one picture with the defaults (rasterized, Phong shading).
+VARIANTS = {
+    "shading_modes": [("flat", dict(shading="flat")), ("Gouraud", dict(shading="gouraud")),
+                      ("Phong", dict(shading="phong"))],
+    "textured_cow": [("rasterized", {}), ("ray traced", RAY)],
+    "texture_filters": [("left to right: nearest | bilinear | trilinear", {})],
+    "bunny_shadows": [("rasterized", {}), ("ray traced", RAY)],
+    "mirror_sphere": [("rasterized", {}), ("ray traced, max depth 1", dict(RAY, max_depth=1)),
+                      ("ray traced, max depth 5", RAY)],
+    "glass_sphere": [("rasterized", {}), ("ray traced", RAY),
+                     ("ray traced, Fresnel (Schlick)", dict(RAY, fresnel=True))],
+}
+#: The line under a strip (after "examples/NAME.yaml · ").
+CAPTIONS = {
+    "shading_modes": "the same scene under each shading mode",
+    "textured_cow": "an image texture, rasterized and ray traced",
+    "texture_filters": "one checker texture, three texture_filter settings",
+    "bunny_shadows": "the same scene rasterized and ray traced",
+    "mirror_sphere": "the same scene rasterized and ray traced",
+    "glass_sphere": "the same scene rasterized and ray traced",
+}
 #: Gallery order: these first, then any other example alphabetically.
-ORDER = ("shading_modes", "scene_graph", "transforms", "bunny", "teapot")
+ORDER = ("shading_modes", "scene_graph", "transforms", "bunny", "teapot", "textured_cow",
+         "texture_filters", "bunny_shadows", "mirror_sphere", "glass_sphere")
+
+#: lx.render's options as `luxel render` spells them (the CLI's defaults are render's).
+_FLAGS = {"shading": "--shading", "renderer": "--renderer", "samples": "--samples",
+          "max_depth": "--max-depth"}
 
 
 def examples():
     files = sorted(EXAMPLES.glob("*.yaml"))
     rank = {name: i for i, name in enumerate(ORDER)}
     return sorted(files, key=lambda p: (rank.get(p.stem, len(ORDER)), p.stem))
+
+
+def variants(name):
+    """[(label or None, options)] of one example."""
+    return VARIANTS.get(name, [(None, {})])
+
+
+def panel_size(name):
+    return (WIDTH, HEIGHT) if len(variants(name)) == 1 else (PANEL_WIDTH, PANEL_HEIGHT)
 
 
 def title(text, fallback):
@@ -53,18 +95,9 @@ def title(text, fallback):
     return m.group(1).strip().rstrip(".") if m else fallback
 
 
-def save_png(pixels, path):
-    """An optimised PNG, written atomically (a temporary file, then a rename)."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            Image.fromarray(pixels).save(fh, format="PNG", optimize=True)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+def slug(label):
+    """'ray traced, max depth 1' -> 'ray_traced_max_depth_1' (for output file names)."""
+    return re.sub(r"[^a-z0-9]+", "_", label.lower().split(":")[-1]).strip("_")
 
 
 def render_example(path):
@@ -75,19 +108,40 @@ def render_example(path):
         camera = auto_camera(scene)
     else:
         camera = next(iter(scene.cameras.values()))
-    if path.stem in STRIPS:
-        panels = [lx.render(scene, camera, PANEL_WIDTH, PANEL_HEIGHT, shading=mode).to_uint8()
-                  for mode, _ in PANELS]
-        caption = f"examples/{path.name} · the same scene under each shading mode"
-        return compose_strip(panels, [label for _, label in PANELS], caption)
-    return lx.render(scene, camera, WIDTH, HEIGHT, shading="phong").to_uint8()
+    width, height = panel_size(path.stem)
+    entries = variants(path.stem)
+    panels = [lx.render(scene, camera, width, height, **options).to_uint8()
+              for _, options in entries]
+    labels = [label for label, _ in entries]
+    if len(panels) == 1 and labels[0] is None:
+        return panels[0]
+    caption = f"examples/{path.name}"
+    if path.stem in CAPTIONS:
+        caption += f" · {CAPTIONS[path.stem]}"
+    return compose_strip(panels, labels, caption)
 
 
 def command(path):
-    if path.stem in STRIPS:
-        return "\n".join(f"luxel render examples/{path.name} --shading {mode} -o {mode}.png"
-                         for mode, _ in PANELS)
-    return f"luxel render examples/{path.name} -o {path.stem}.png"
+    """The `luxel render` command line(s) that make the picture's panel(s)."""
+    width, height = panel_size(path.stem)
+    entries = variants(path.stem)
+    lines = []
+    for label, options in entries:
+        args = [f"luxel render examples/{path.name}", f"--width {width} --height {height}"]
+        for key, value in options.items():
+            if key in _FLAGS:
+                args.append(f"{_FLAGS[key]} {value}")
+            elif key in ("fresnel", "srgb") and value:
+                args.append(f"--{key}")
+            elif key == "shadows" and not value:
+                args.append("--no-shadows")
+            elif key == "cull_backfaces" and not value:
+                args.append("--no-cull")
+            else:
+                raise ValueError(f"gallery: no luxel render option for {key}={value!r}")
+        out = path.stem if len(entries) == 1 else f"{path.stem}_{slug(label)}"
+        lines.append(" ".join(args + [f"-o {out}.png"]))
+    return "\n".join(lines)
 
 
 def page(files):
@@ -104,12 +158,16 @@ def page(files):
         "python scripts/gallery.py",
         "```",
         "",
-        f"Each picture is {WIDTH} x {HEIGHT}, Phong shading, through the file's default "
-        "camera (the first one listed). `shading_modes.yaml` is rendered three times, once "
-        "per shading mode, into one labelled strip of three "
-        f"{PANEL_WIDTH} x {PANEL_HEIGHT} panels: a scene file does not choose the shading "
-        "mode, the renderer does (`luxel render --shading`). The bunny and the teapot read "
-        "their meshes from `../shared/data` by paths relative to the scene file.",
+        f"Each picture is {WIDTH} x {HEIGHT}, through the file's default camera (the first "
+        "one listed), rasterized with Phong shading unless its entry says otherwise. A scene "
+        "file does not choose how it is rendered — the shading mode, the renderer, the ray "
+        "tracer's samples and depth are options of `luxel render` — so some examples are "
+        f"rendered several ways into one labelled strip of {PANEL_WIDTH} x {PANEL_HEIGHT} "
+        "panels: `shading_modes.yaml` once per shading mode, and the ray-tracing examples "
+        "rasterized and ray traced (`--renderer raytrace`, 4 samples a pixel) side by side. "
+        "Under each picture are the commands that render its panels. The bunny, the teapot "
+        "and Spot the cow read their meshes and textures from `../shared/data` by paths "
+        "relative to the scene file.",
         "",
         "The scene file format is described in the docstring of "
         "[`luxel/scene/files.py`](../src/luxel/scene/files.py); `luxel info FILE` prints "
@@ -151,7 +209,11 @@ def main(argv=None):
     unknown = [n for n in args.names if n not in known]
     if unknown:
         parser.error(f"unknown example(s) {', '.join(unknown)}; known: {', '.join(sorted(known))}")
+    stale = sorted(set(VARIANTS) - known)
+    if stale:
+        sys.exit(f"gallery: VARIANTS lists {', '.join(stale)}, which examples/ does not have")
     IMAGES.mkdir(parents=True, exist_ok=True)
+    begin = time.perf_counter()
     for p in files:
         if args.names and p.stem not in args.names:
             continue
@@ -161,7 +223,7 @@ def main(argv=None):
         except lx.LuxelError as exc:
             sys.exit(f"gallery: {exc}")
         out = IMAGES / f"{p.stem}.png"
-        save_png(pixels, out)
+        save_image(pixels, out)
         h, w = pixels.shape[:2]
         print(f"wrote {out.relative_to(ROOT)} ({w}x{h}, {out.stat().st_size // 1024} KiB) "
               f"in {time.perf_counter() - start:.2f} s")
@@ -170,7 +232,8 @@ def main(argv=None):
         fh.write(page(files))
     os.chmod(tmp, 0o644)
     os.replace(tmp, PAGE)
-    print(f"wrote {PAGE.relative_to(ROOT)} ({len(files)} examples)")
+    print(f"wrote {PAGE.relative_to(ROOT)} ({len(files)} examples) "
+          f"in {time.perf_counter() - begin:.1f} s in all")
 
 
 if __name__ == "__main__":

@@ -1,12 +1,15 @@
-"""Every scene file in examples/ loads, renders in each shading mode and passes `luxel info`.
+"""Every scene file in examples/ loads, renders in each shading mode and ray traced, and
+passes `luxel info`; docs/gallery.md is up to date with them.
 
 The tests are parametrized over examples/*.yaml, so a new example is tested as soon as it
-is added. Examples whose meshes come from ../shared/data (the bunny, the teapot) are
-skipped, saying so, when that folder is not there.
+is added. Examples whose meshes or textures come from ../shared/data (the bunny, the
+teapot, Spot the cow) are skipped, saying so, when that folder is not there.
 """
 
+import importlib.util
 import json
 import re
+import shlex
 from functools import lru_cache
 from pathlib import Path
 
@@ -17,6 +20,7 @@ from click.testing import CliRunner
 
 import luxel as lx
 from luxel import cli
+from luxel.shading import illumination as il
 
 ROOT = Path(__file__).resolve().parents[1]
 EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
@@ -25,19 +29,25 @@ W, H = 64, 48
 
 def test_there_are_examples():
     names = {p.stem for p in EXAMPLES}
-    assert {"shading_modes", "scene_graph", "bunny", "teapot", "transforms"} <= names
+    assert {"shading_modes", "scene_graph", "bunny", "teapot", "transforms", "textured_cow",
+            "texture_filters", "glass_sphere", "mirror_sphere", "bunny_shadows"} <= names
 
 
-def _mesh_files(path):
-    """The mesh files a scene file reads, resolved against its folder."""
+def _data_files(path, section="meshes"):
+    """The files a scene file reads in `section` (meshes or textures), resolved against
+    its folder."""
     data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    meshes = data.get("meshes") or {}
-    return [(path.parent / m["file"]).resolve() for m in meshes.values()
+    entries = data.get(section) or {}
+    return [(path.parent / m["file"]).resolve() for m in entries.values()
             if isinstance(m, dict) and "file" in m]
 
 
+def _mesh_files(path):
+    return _data_files(path, "meshes")
+
+
 def _needs_data(path):
-    missing = [f for f in _mesh_files(path) if not f.exists()]
+    missing = [f for f in _mesh_files(path) + _data_files(path, "textures") if not f.exists()]
     if missing:
         pytest.skip(f"{path.name} reads {missing[0]}, which is not present "
                     f"(the shared data folder ../shared/data is missing)")
@@ -71,6 +81,45 @@ def test_example_renders_a_real_picture(example, shading):
     obj = pixels[drawn]
     assert np.percentile(obj.max(-1), 90) > 60, "the objects are barely lit"
     assert (obj.min(-1) >= 255).mean() < 0.1, "the picture is blown out to white"
+
+
+def test_example_ray_traces_a_real_picture(example):
+    """A tiny ray-traced render of every example (SPEC §6): it sees what the rasterizer
+    sees (the same camera, rays through the pixel centres), is lit, and is neither one
+    colour nor blown out."""
+    scene = _scene(example)
+    camera = _camera(scene)
+    frame = lx.render(scene, camera, 32, 24, renderer="raytrace", max_depth=2)
+    pixels = frame.to_uint8()
+    assert pixels.shape == (24, 32, 3)
+    drawn = frame.face_id != -1                 # analytic spheres are -2
+    assert drawn.mean() > 0.05, "the ray tracer hardly sees any object"
+    raster = lx.render(scene, camera, 32, 24, cull_backfaces=False)
+    assert (drawn == (raster.face_id >= 0)).mean() > 0.95, "it does not see what the rasterizer sees"
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 10, "nearly one colour"
+    obj = pixels[drawn]
+    assert np.percentile(obj.max(-1), 90) > 60, "the objects are barely lit"
+    assert (obj.min(-1) >= 255).mean() < 0.1, "the picture is blown out to white"
+
+
+def test_example_ray_traced_agrees_with_the_rasterizer_where_both_apply(example):
+    """SPEC §6: with no secondary rays (max_depth 0), no shadows and spheres traced as
+    their triangles, the ray tracer's picture is the rasterizer's Phong picture — on
+    every untextured surface (textures differ: the ray tracer has no mipmaps)."""
+    scene = _scene(example)
+    camera = _camera(scene)
+    traced = lx.render(scene, camera, 32, 24, renderer="raytrace", max_depth=0,
+                       shadows=False, analytic=False)
+    raster = lx.render(scene, camera, 32, 24, shading="phong")
+    draw = scene.flatten()
+    both = (traced.face_id >= 0) & (raster.face_id >= 0)
+    untextured = np.zeros_like(both)
+    untextured[both] = draw.materials[draw.face_material[traced.face_id[both]],
+                                      il.MAT_TEXTURE] < 0
+    if untextured.sum() < 20:
+        pytest.skip(f"{example.name}: (almost) every visible surface is textured")
+    diff = np.abs(traced.color - raster.color).max(-1)[untextured]
+    assert (diff < 0.02).mean() > 0.95, f"median difference {np.median(diff):.3f}"
 
 
 def test_every_camera_of_an_example_sees_something(example):
@@ -131,6 +180,93 @@ def test_scene_graph_nests_transforms_and_inherits_materials():
     assert nested, "a node at least three levels deep"
     assert any(n["material_inherited"] for n in info["nodes"])
     assert any(not n["material_inherited"] and "/" in n["path"] for n in info["nodes"])
+
+
+def _materials(name):
+    """{node name: its material} of examples/<name>.yaml."""
+    scene = _scene(ROOT / "examples" / f"{name}.yaml")
+    return {node.name: material for node, _, material in scene.nodes()}
+
+
+def test_the_texture_examples_use_textures():
+    cow = ROOT / "examples" / "textured_cow.yaml"
+    _needs_data(cow)
+    spot = _materials("textured_cow")["spot"]
+    assert spot.texture is not None and spot.texture.source.get("file", "").endswith(
+        "spot_texture.png")
+    strips = _materials("texture_filters")
+    filters = [strips[n].texture_filter for n in ("nearest", "bilinear", "trilinear")]
+    assert filters == ["nearest", "bilinear", "trilinear"]
+    assert len({id(strips[n].texture) for n in ("nearest", "bilinear", "trilinear")}) == 1
+    assert all(strips[n].uv_scale.max() > 1 for n in ("nearest", "bilinear", "trilinear"))
+
+
+def test_the_ray_tracing_examples_use_the_ray_tracers_materials():
+    glass = _materials("glass_sphere")["glass_ball"]
+    assert glass.transparency.min() >= 0.8 and glass.ior == 1.5 and glass.diffuse.max() < 0.05
+    assert _materials("mirror_sphere")["mirror_ball"].reflectivity.min() >= 0.8
+    path = ROOT / "examples" / "bunny_shadows.yaml"
+    _needs_data(path)
+    lights = _scene(path).lights
+    assert len(lights) == 2 and not np.allclose(lights[0].intensity, lights[1].intensity)
+
+
+def test_the_suns_light_gets_out_of_the_sun_when_ray_traced():
+    """scene_graph's light is inside the sun's sphere: the sun is transparent, so the
+    ray tracer's shadow rays leave it and the planets are lit (not all in its shadow)."""
+    scene = _scene(ROOT / "examples" / "scene_graph.yaml")
+    camera = _camera(scene)
+    lit = lx.render(scene, camera, 64, 48, renderer="raytrace", max_depth=2)
+    free = lx.render(scene, camera, 64, 48, renderer="raytrace", max_depth=2, shadows=False)
+    drawn = free.face_id != -1
+    assert lit.color[drawn].mean() > 0.9 * free.color[drawn].mean()
+
+
+def test_the_glass_ball_is_see_through_only_when_ray_traced():
+    scene = _scene(ROOT / "examples" / "glass_sphere.yaml")
+    camera = _camera(scene)
+    raster = lx.render(scene, camera, 64, 48)
+    traced = lx.render(scene, camera, 64, 48, renderer="raytrace", max_depth=3)
+    ball = traced.face_id == -2                 # the analytic sphere
+    assert ball.mean() > 0.05
+    assert traced.color[ball].mean() > 3 * raster.color[ball].mean()
+
+
+def _gallery_script():
+    spec = importlib.util.spec_from_file_location("gallery", ROOT / "scripts" / "gallery.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_gallery_commands_are_real_luxel_render_commands():
+    """Each gallery entry's command lines are `luxel render` commands whose options are
+    those of its panels (VARIANTS), at the panel size."""
+    gallery = _gallery_script()
+    render = cli.main.commands["render"]
+    assert {"glass_sphere", "bunny_shadows"} <= {
+        name for name, v in gallery.VARIANTS.items()
+        if any(o.get("renderer") == "raytrace" for _, o in v)
+        and any(o.get("renderer", "raster") == "raster" for _, o in v)}
+    for path in EXAMPLES:
+        lines = gallery.command(path).splitlines()
+        variants = gallery.variants(path.stem)
+        assert len(lines) == len(variants)
+        width, height = gallery.panel_size(path.stem)
+        outputs = set()
+        for line, (_, options) in zip(lines, variants):
+            args = shlex.split(line)
+            assert args[:2] == ["luxel", "render"]
+            ctx = render.make_context("render", args[2:])
+            p = ctx.params
+            assert p["scene"] == f"examples/{path.name}" and (p["width"], p["height"]) == (width, height)
+            for key, value in options.items():
+                assert p[key] == value, (line, key)
+            for key in ("shading", "renderer", "samples", "max_depth", "fresnel", "shadows"):
+                if key not in options:
+                    assert p[key] == render.params[[q.name for q in render.params].index(key)].default
+            outputs.add(p["output"])
+        assert len(outputs) == len(lines), "each panel its own output file"
 
 
 def test_gallery_is_up_to_date():

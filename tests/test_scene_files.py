@@ -620,3 +620,93 @@ def test_to_file_refuses_what_it_cannot_write(tmp_path):
     s.cameras["odd"] = Odd()
     with pytest.raises(lx.LuxelError, match=r"cameras\['odd'\] is a Odd"):
         s.to_file(tmp_path / "x.yaml")
+
+
+# --------------------------------------------- the ray tracer's material keys (SPEC §6)
+
+RAY = """\
+    materials:
+      glass: {diffuse: 0, specular: 0.5, shininess: 120, transparency: 0.9, ior: 1.5}
+      mirror: {diffuse: 0.05, reflectivity: [0.9, 0.8, 0.7]}
+      both: {reflectivity: 0.25, transparency: [0.5, 0.25, 0], ior: 2}
+      plain: {diffuse: 0.5}
+    meshes:
+      ball: {primitive: sphere, slices: 8, stacks: 4}
+    nodes:
+      - {name: glass, mesh: ball, material: glass}
+      - {name: mirror, mesh: ball, material: mirror}
+      - {name: both, mesh: ball, material: both}
+      - {name: plain, mesh: ball, material: plain}
+"""
+
+
+def test_reflectivity_transparency_and_ior_are_read(tmp_path):
+    s = load(tmp_path, RAY)
+    m = {n.name: n.material for n in s.root.children}
+    np.testing.assert_array_equal(m["glass"].transparency, [0.9, 0.9, 0.9])   # one grey level
+    np.testing.assert_array_equal(m["glass"].reflectivity, [0, 0, 0])
+    assert m["glass"].ior == 1.5
+    np.testing.assert_array_equal(m["mirror"].reflectivity, [0.9, 0.8, 0.7])
+    assert m["mirror"].ior == 1.0
+    np.testing.assert_array_equal(m["both"].reflectivity, [0.25, 0.25, 0.25])
+    np.testing.assert_array_equal(m["both"].transparency, [0.5, 0.25, 0])
+    assert m["both"].ior == 2.0
+    np.testing.assert_array_equal(m["plain"].reflectivity, [0, 0, 0])   # the defaults
+    np.testing.assert_array_equal(m["plain"].transparency, [0, 0, 0])
+    assert m["plain"].ior == 1.0
+
+
+@pytest.mark.parametrize("name", ["ray.yaml", "ray.json"])
+def test_ray_tracing_keys_round_trip_and_are_written_only_when_set(tmp_path, name):
+    import json
+
+    import yaml
+    a = load(tmp_path, RAY)
+    a.to_file(tmp_path / name)
+    text = (tmp_path / name).read_text()
+    b = lx.Scene.from_file(tmp_path / name)
+    assert_same_scene(a, b)                    # Material equality compares kr, kt and ior
+    for x, y in zip(a.root.children, b.root.children):
+        for key in ("reflectivity", "transparency"):
+            np.testing.assert_array_equal(getattr(x.material, key), getattr(y.material, key))
+        assert x.material.ior == y.material.ior
+    data = (json.loads if name.endswith(".json") else yaml.safe_load)(text)
+    by_node = {n["name"]: data["materials"][n["material"]] for n in data["nodes"]}
+    assert by_node["glass"]["transparency"] == 0.9 and by_node["glass"]["ior"] == 1.5
+    assert "reflectivity" not in by_node["glass"]
+    assert by_node["mirror"]["reflectivity"] == [0.9, 0.8, 0.7]
+    assert "transparency" not in by_node["mirror"] and "ior" not in by_node["mirror"]
+    assert by_node["both"]["transparency"] == [0.5, 0.25, 0.0] and by_node["both"]["ior"] == 2.0
+    assert not {"reflectivity", "transparency", "ior"} & set(by_node["plain"])
+    b.to_file(tmp_path / ("again" + name))
+    assert (tmp_path / ("again" + name)).read_text() == text
+
+
+def test_ray_tracing_keys_of_a_material_built_in_python_round_trip(tmp_path):
+    s = lx.Scene()
+    s.add(lx.primitives.cube(), lx.Material(reflectivity=(0.1, 0.2, 0.3), transparency=0.6,
+                                            ior=1.33), name="cube")
+    s.to_file(tmp_path / "m.yaml")
+    m = lx.Scene.from_file(tmp_path / "m.yaml").root.children[0].material
+    np.testing.assert_array_equal(m.reflectivity, (0.1, 0.2, 0.3))
+    np.testing.assert_array_equal(m.transparency, (0.6, 0.6, 0.6))
+    assert m.ior == 1.33
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("materials:\n  glass: {transparency: 0.9, ior: -1}\n",
+     "2:35: materials.glass.ior: must be > 0, got -1"),
+    ("materials:\n  glass:\n    ior: 0\n", "3:10: materials.glass.ior: must be > 0, got 0"),
+    ("materials:\n  glass: {ior: [1.5]}\n",
+     "2:16: materials.glass.ior: expected a number, got a list of 1"),
+    ("materials:\n  m: {reflectivity: [1, -0.5, 0]}\n",
+     "2:25: materials.m.reflectivity[1]: must be >= 0, got -0.5"),
+    ("materials:\n  m: {transparency: [0.5, 0.5]}\n",
+     "2:21: materials.m.transparency: expected 3 numbers, got 2"),
+    ("materials:\n  m: {transparency: clear}\n",
+     "2:21: materials.m.transparency: expected a number or a list of 3 numbers, got 'clear'"),
+    ("materials:\n  m: {reflectivty: 1}\n",
+     "2:7: materials.m.reflectivty: unknown key 'reflectivty'; did you mean 'reflectivity'?"),
+])
+def test_ray_tracing_key_errors_are_located(tmp_path, text, expected):
+    assert error(tmp_path, text) == expected

@@ -39,6 +39,8 @@ The format
         uv_scale: [4, 4]             # or one number; uv' = offset + R(rotation) S(scale) uv
         uv_offset: [0, 0]
         uv_rotation_degrees: 0
+      glass: {diffuse: 0, specular: 0.5, shininess: 120, transparency: 0.9, ior: 1.5}
+      mirror: {diffuse: 0.05, reflectivity: [0.9, 0.9, 0.9]}    # the ray tracer's keys
     meshes:
       ball: {primitive: sphere, radius: 1, slices: 48}   # the primitive's keyword arguments
       floor: {primitive: plane, width: 20, depth: 20}
@@ -87,6 +89,10 @@ Other rules:
 - A material's texture keys are those of `Material` (``texture_wrap``,
   ``texture_filter``, ``uv_scale``, ``uv_offset``), with the rotation in degrees:
   ``uv_rotation_degrees``.
+- ``reflectivity`` (kr) and ``transparency`` (kt), colours like ``diffuse`` (three
+  numbers or one grey level, >= 0; default 0), and ``ior`` (the index of refraction
+  inside the object, a number > 0; default 1) are the ray tracer's (SPEC §6:
+  colour = local + kr · reflected + kt · refracted); the rasterizer ignores them.
 - ``instance: <node name>`` reuses a named node (it must be the only node with that
   name). Alone in its entry, it *is* that node, placed a second time under this parent;
   with other keys (name, mesh, material, transforms, children) the entry is a new node
@@ -651,6 +657,9 @@ class _MaterialSpec(_Spec):
     uv_scale: Optional[_seq(2, scalar=True)] = None
     uv_offset: Optional[_seq(2)] = None
     uv_rotation_degrees: Optional[_Num] = None
+    reflectivity: Optional[_Colour] = None          # kr, the ray tracer's (SPEC §6)
+    transparency: Optional[_Colour] = None          # kt
+    ior: Optional[_num(gt=0)] = None
 
 
 # --- meshes
@@ -1293,6 +1302,7 @@ class _Writer:
                      "specular": m.specular.tolist(), "shininess": float(m.shininess),
                      "emission": m.emission.tolist()}
             entry.update(self.texture_fields(m, name))
+            entry.update(self.ray_fields(m))
             self.materials[id(m)] = (name, entry)
         return self.materials[id(m)][0]
 
@@ -1313,6 +1323,19 @@ class _Writer:
             out["uv_offset"] = m.uv_offset.tolist()
         if m.uv_rotation != d.uv_rotation:
             out["uv_rotation_degrees"] = _exact_degrees(m.uv_rotation)
+        return out
+
+    @staticmethod
+    def ray_fields(m):
+        """A material's ray-tracing keys (SPEC §6) that differ from Material()'s defaults."""
+        d, out = _DEFAULT_MATERIAL, {}
+        for key in ("reflectivity", "transparency"):
+            value = getattr(m, key)
+            if not np.array_equal(value, getattr(d, key)):
+                r, g, b = value.tolist()
+                out[key] = r if r == g == b else [r, g, b]
+        if m.ior != d.ior:
+            out["ior"] = float(m.ior)
         return out
 
     def texture(self, tex, material_name):
