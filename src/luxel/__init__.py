@@ -11,16 +11,20 @@ illumination model (§3), flat / Gouraud / Phong shading (§4).
     frame.save("out.png")
 """
 
-from . import transforms
-from .errors import LuxelError
-from .geometry import Mesh, primitives
-from .image import Frame
-from .render import render
-from .scene.camera import Camera, OrthographicCamera
-from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
-from .scene.materials import Material
-from .scene.scene import DrawList, Node, Scene
-from .shading.textures import Texture
+from ._jitcache import invalidate_stale_kernels
+
+invalidate_stale_kernels()  # before any kernel runs: Numba loads cached code lazily
+
+from . import transforms  # noqa: E402
+from .errors import LuxelError  # noqa: E402
+from .geometry import Mesh, primitives  # noqa: E402
+from .image import Frame  # noqa: E402
+from .render import render  # noqa: E402
+from .scene.camera import Camera, OrthographicCamera  # noqa: E402
+from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight  # noqa: E402
+from .scene.materials import Material  # noqa: E402
+from .scene.scene import DrawList, Node, Scene  # noqa: E402
+from .shading.textures import Texture  # noqa: E402
 
 __version__ = "0.1.0"
 
