@@ -96,6 +96,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
         extent = max(extent, float(np.abs(c).max() + r))
     eps = 1e-6 * extent  # secondary rays start this far off the surface (no acne)
     texels, table, n_levels = pack_textures(draw.textures)
+    has_alpha = np.array([t.has_alpha for t in draw.textures] or [False])
     options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), eps)
     color = np.zeros((height, width, 3), np.float32)
     depth = np.ones((height, width), np.float32)
@@ -106,7 +107,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     for k in range(len(bands) - 1):
         render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
                     geometry, draw.materials, draw.lights, draw.ambient, background,
-                    (texels, table, n_levels), options, color, depth, face_id)
+                    (texels, table, n_levels, has_alpha), options, color, depth, face_id)
         if progress is not None:
             progress(bands[k + 1], height)
     hit = face_id >= 0

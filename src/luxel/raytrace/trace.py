@@ -88,6 +88,32 @@ def surface(kind, index, b1, b2, P, geometry):
 
 
 @njit(cache=True)
+def visible_hit(o, d, tmin, tmax, geometry, scratch, materials, textures):
+    """``nearest_hit`` that looks through cut-out texels (alpha < 0.5, SPEC §5), as the
+    rasterizer's alpha test does: such a hit is skipped and the search goes on beyond it.
+    textures = (texels, table, n_levels, has_alpha (n_textures,) bool)."""
+    texels, table, n_levels, has_alpha = textures
+    for _ in range(SHADOW_STEPS):
+        t, kind, index, b1, b2 = nearest_hit(o, d, tmin, tmax, geometry, scratch)
+        if kind == MISS:
+            return t, kind, index, b1, b2
+        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+        _, _, m, u, v = surface(kind, index, b1, b2, P, geometry)
+        material = materials[m]
+        tex = int(material[MAT_TEXTURE])
+        if tex < 0 or not has_alpha[tex]:
+            return t, kind, index, b1, b2
+        tu, tv = material_uv(material, u, v)
+        alpha = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
+                       int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), tu, tv,
+                       0.0, 0.0, 0.0, 0.0)[3]
+        if alpha >= 0.5:
+            return t, kind, index, b1, b2
+        tmin = t  # cut out: look further along the same ray
+    return math.inf, MISS, -1, 0.0, 0.0
+
+
+@njit(cache=True)
 def _orient(d, ng, n):
     """The one place inside vs outside is decided: a ray arrives from outside when it runs
     against the geometric normal. Returns (entering, ng, n) with both normals turned to
@@ -103,7 +129,7 @@ def _offset(P, n, eps):
 
 
 @njit(cache=True)
-def transmission(P, light, geometry, materials, eps, scratch):
+def transmission(P, light, geometry, materials, textures, eps, scratch):
     """How much of ``light`` reaches P, per channel: 1 unblocked, 0 behind an opaque
     surface, and the product of the kt of every transparent surface crossed (shadow rays
     are not bent, SPEC §6)."""
@@ -114,7 +140,8 @@ def transmission(P, light, geometry, materials, eps, scratch):
     o = P
     remaining = dist
     for _ in range(SHADOW_STEPS):
-        t, kind, index, b1, b2 = nearest_hit(o, L, eps, remaining, geometry, scratch)
+        t, kind, index, b1, b2 = visible_hit(o, L, eps, remaining, geometry, scratch, materials,
+                                             textures)
         if kind == MISS:
             return (tr, tg, tb)
         H = (o[0] + t * L[0], o[1] + t * L[1], o[2] + t * L[2])
@@ -154,11 +181,11 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
     """The colour seen along one primary ray, and what it hit first (t, face id).
 
     options = (max_depth, specular_model, shadows, fresnel, eps); textures = (texels,
-    table, n_levels); stack float64 (STACK, 12), visibility float64 (n_lights, 3) and
+    table, n_levels, has_alpha); stack float64 (STACK, 12), visibility float64 (n_lights, 3) and
     scratch (the BVH stacks) are scratch space.
     """
     max_depth, specular_model, shadows, fresnel, eps = options
-    texels, table, n_levels = textures
+    texels, table, n_levels, _ = textures
     r = g = b = 0.0
     first_t = math.inf
     first_id = -1
@@ -169,8 +196,8 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         d = (stack[sp, 3], stack[sp, 4], stack[sp, 5])
         w = (stack[sp, 6], stack[sp, 7], stack[sp, 8])
         depth = int(stack[sp, 9])
-        t, kind, index, b1, b2 = nearest_hit(o, d, stack[sp, 10], stack[sp, 11], geometry,
-                                             scratch)
+        t, kind, index, b1, b2 = visible_hit(o, d, stack[sp, 10], stack[sp, 11], geometry,
+                                             scratch, materials, textures)
         if depth == 0:
             first_t = t
             first_id = index if kind == TRIANGLE else (ANALYTIC_ID if kind == SPHERE else -1)
@@ -188,7 +215,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         outside = _offset(P, ng, eps)  # the side the ray came from
         for li in range(lights.shape[0]):
             if shadows:
-                s = transmission(outside, lights[li], geometry, materials, eps, scratch)
+                s = transmission(outside, lights[li], geometry, materials, textures, eps, scratch)
                 visibility[li, 0], visibility[li, 1], visibility[li, 2] = s
             else:
                 visibility[li, 0] = visibility[li, 1] = visibility[li, 2] = 1.0
