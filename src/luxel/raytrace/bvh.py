@@ -3,14 +3,22 @@
 Signatures (every function is ``@njit(cache=True)`` unless marked Python; all run as
 plain Python under ``NUMBA_DISABLE_JIT=1``)::
 
-    build_bvh(positions, faces, leaf_size=4) -> BVH                        # Python
+    build_bvh(positions, faces, leaf_size=4, bins=16, c_trav=1.0) -> BVH   # Python
     closest_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax) -> (t, face, b1, b2)
     any_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax) -> bool
     closest_hit_rays(lo, hi, first, count, order, tri, origins, directions, tmin, tmax)
         -> (t (R,), face (R,), b1 (R,), b2 (R,))                            # prange over rays
 
+    closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack, stack_t)
+        -> (t, face, b1, b2)          # the same, with caller-provided traversal stacks
+    any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack) -> bool
+    closest_hit_bvh(bvh, o, d, tmin, tmax) -> (t, face, b1, b2)       # the same, given a BVH
+    any_hit_bvh(bvh, o, d, tmin, tmax) -> bool
+
 ``BVH`` is a NamedTuple whose fields are exactly those first six arguments, in that
-order, so ``closest_hit(*bvh, o, d, tmin, tmax)`` works from Python and from Numba.
+order: from Python ``closest_hit(*bvh, o, d, tmin, tmax)`` works; in jitted code
+(where Numba cannot star-unpack before further arguments) pass the fields
+(``bvh.lo, bvh.hi, ...``) or the BVH itself to ``closest_hit_bvh`` / ``any_hit_bvh``.
 
 Queries. ``o``, ``d`` are 3-tuples (anything indexable by 0..2 works); ``d`` need not
 be unit and ``t`` is in units of ``d``. ``closest_hit`` returns the nearest triangle
@@ -19,9 +27,17 @@ with tmin < t < tmax: ``face`` is the ORIGINAL row of ``faces`` it was built fro
 (point = b0 P[f0] + b1 P[f1] + b2 P[f2], b0 = 1 − b1 − b2); a miss is
 ``(inf, -1, 0.0, 0.0)``. ``any_hit`` is True when some triangle has tmin < t < tmax and
 stops at the first one it finds (opaque shadow rays). Triangles are two-sided;
-zero-area triangles are never hit (`intersect.ray_triangle`). Requires tmin < tmax.
+zero-area triangles are never hit (`intersect.ray_triangle`); tmin >= tmax misses.
 ``closest_hit_rays`` runs ``closest_hit`` for R rays, origins and directions float64
 (R, 3), with scalar tmin and tmax, in parallel; face is int32 (R,).
+
+Traversal is iterative: at an interior node both children's boxes are slab-tested
+(`intersect.ray_box_interval` over [tmin, best t so far]); the nearer is visited now and
+the farther pushed with its entry distance, and a popped node whose entry lies beyond the
+best hit is skipped. In ``closest_hit`` / ``any_hit`` the stack (`STACK_SIZE` entries)
+lives in the query's own stack frame (`_local_array`), so a query allocates nothing on
+the heap; the ``*_stack`` forms take the stacks from the caller instead (stack int32
+(STACK_SIZE,), stack_t float64 (STACK_SIZE,); scratch, reusable, one set per thread).
 
 Layout (N nodes, F triangles; node 0 is the root):
 
@@ -48,16 +64,19 @@ running out, the node is split at its object median instead, which keeps the dep
 within MAX_DEPTH for any input.
 """
 
-import math
 from typing import NamedTuple
 
 import numpy as np
-from numba import njit, prange
+from numba import carray, njit, prange, types
+from numba.core import cgutils
+from numba.extending import intrinsic, overload
 
+from ..errors import LuxelError
 from .intersect import inverse_direction, ray_box_interval, ray_triangle
 
-__all__ = ["BVH", "build_bvh", "closest_hit", "any_hit", "closest_hit_rays",
-           "BINS", "MAX_DEPTH", "STACK_SIZE"]
+__all__ = ["BVH", "build_bvh", "closest_hit", "any_hit", "closest_hit_stack", "any_hit_stack",
+           "closest_hit_bvh", "any_hit_bvh", "closest_hit_rays",
+           "BINS", "LEAF_SIZE", "C_TRAV", "MAX_DEPTH", "STACK_SIZE"]
 
 BINS = 16          # SAH bins per split (build_bvh's default)
 LEAF_SIZE = 4      # the most triangles SAH may leave in a leaf (build_bvh's default)
@@ -65,7 +84,6 @@ C_TRAV = 1.0       # cost of visiting an interior node, in triangle tests (defau
 MIN_LEAF = 2       # never split a node with this many triangles or fewer
 MAX_DEPTH = 60     # a leaf is at most this many levels below the root
 STACK_SIZE = 64    # traversal stack entries (> MAX_DEPTH)
-_CHUNK = 64        # rays per parallel work item in closest_hit_rays
 
 
 class BVH(NamedTuple):
@@ -302,6 +320,8 @@ def _build(positions, faces, leaf_size, bins, c_trav):
                 count[node] = n
                 continue
             mid = _partition(order, cen, start, end, axis, cmin, scale, bins, split_bin)
+            if mid <= start or mid >= end:   # cannot happen (both sides are non-empty)
+                mid = _median_split(order, cen, start, end, axis)
         elif n <= leaf_size:   # coincident centroids or depth budget spent, small: a leaf
             first[node] = start
             count[node] = n
@@ -346,10 +366,28 @@ def build_bvh(positions, faces, leaf_size=LEAF_SIZE, bins=BINS, c_trav=C_TRAV):
     """Build the BVH of triangles ``faces`` (int (F, 3)) over ``positions`` (float (V, 3)).
 
     ``leaf_size``: the most triangles SAH may leave in a leaf (nodes of up to 2 are
-    always leaves). Returns a `BVH`; F = 0 gives the empty BVH (N = 0).
+    always leaves); ``bins``: SAH bins per split (>= 2); ``c_trav``: the cost of an
+    interior node relative to one triangle test. Returns a `BVH`; F = 0 gives the
+    empty BVH (N = 0). Raises LuxelError for bad shapes, indices or parameters.
     """
-    positions = np.ascontiguousarray(positions, dtype=np.float64).reshape(-1, 3)
-    faces = np.ascontiguousarray(faces, dtype=np.int32).reshape(-1, 3)
+    positions = np.ascontiguousarray(positions, dtype=np.float64)
+    if positions.size == 0:
+        positions = positions.reshape(0, 3)
+    if positions.ndim != 2 or positions.shape[1] != 3:
+        raise LuxelError(f"build_bvh: positions must have shape (V, 3), got {positions.shape}")
+    if not np.isfinite(positions).all():
+        raise LuxelError("build_bvh: positions must all be finite")
+    faces = np.asarray(faces)
+    if faces.size == 0:
+        faces = faces.reshape(0, 3)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise LuxelError(f"build_bvh: faces must have shape (F, 3), got {faces.shape}")
+    if len(faces) and (faces.min() < 0 or faces.max() >= len(positions)):
+        raise LuxelError(f"build_bvh: faces index vertices outside 0..{len(positions) - 1}")
+    faces = np.ascontiguousarray(faces, dtype=np.int32)
+    if int(bins) < 2 or int(leaf_size) < 1 or not float(c_trav) >= 0.0:
+        raise LuxelError(f"build_bvh: need bins >= 2, leaf_size >= 1, c_trav >= 0 "
+                         f"(got {bins}, {leaf_size}, {c_trav})")
     lo, hi, first, count, order, n = _build(positions, faces, int(leaf_size), int(bins),
                                             float(c_trav))
     tri = _gather_triangles(positions, faces, order)
@@ -357,6 +395,37 @@ def build_bvh(positions, faces, leaf_size=LEAF_SIZE, bins=BINS, c_trav=C_TRAV):
 
 
 # ================================================================ queries
+
+@intrinsic
+def _alloca(typingctx, n, dtype):
+    """A pointer to ``n`` (a compile-time int) elements of ``dtype`` on the calling
+    function's stack frame (LLVM alloca in its entry block): freed when it returns."""
+    if not isinstance(n, types.IntegerLiteral):
+        return None
+    size = n.literal_value
+    item = dtype.dtype
+
+    def codegen(context, builder, signature, args):
+        return cgutils.alloca_once(builder, context.get_data_type(item), size=size)
+
+    return types.CPointer(item)(n, dtype), codegen
+
+
+def _local_array(n, dtype):
+    """An uninitialised 1-D scratch array of n elements that must not outlive the caller.
+
+    Under Numba, a view of stack memory in the caller's frame (no heap allocation, which
+    costs ~40% of a primary ray's traversal); as plain Python, np.empty.
+    """
+    return np.empty(n, dtype)
+
+
+@overload(_local_array, inline="always")
+def _local_array_jit(n, dtype):
+    def impl(n, dtype):
+        return carray(_alloca(n, dtype), n)
+    return impl
+
 
 @njit(cache=True)
 def _row(a, i):
@@ -369,9 +438,25 @@ def _corner(tri, s, k):
 
 
 @njit(cache=True)
+def closest_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax):
+    """The nearest triangle hit with tmin < t < tmax → (t, face, b1, b2).
+
+    lo, hi float64 (N, 3); first, count int32 (N,); order int32 (F,); tri float64
+    (F, 3, 3) — the `BVH` fields; o, d 3-tuples. face is the original face index,
+    (b1, b2) the barycentrics of its corners 1 and 2; a miss is (inf, -1, 0.0, 0.0).
+    Near child first; a node whose box entry is beyond the best hit so far is skipped.
+    """
+    stack = _local_array(STACK_SIZE, np.int32)      # node indices to visit later
+    stack_t = _local_array(STACK_SIZE, np.float64)  # and their box entry distances
+    return closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax,
+                             stack, stack_t)
+
+
+@njit(cache=True)
 def closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack, stack_t):
-    """`closest_hit` with caller-provided traversal stacks: int32 (STACK_SIZE,) and
-    float64 (STACK_SIZE,) (node index, entry distance), reused across calls."""
+    """`closest_hit` with caller-provided traversal stacks, int32 (STACK_SIZE,) for node
+    indices and float64 (STACK_SIZE,) for their entry distances (scratch: their contents
+    on entry do not matter; they may be reused across calls, one pair per thread)."""
     if lo.shape[0] == 0:
         return np.inf, -1, 0.0, 0.0
     inv = inverse_direction(d)
@@ -434,22 +519,18 @@ def closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack,
 
 
 @njit(cache=True)
-def closest_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax):
-    """The nearest triangle hit with tmin < t < tmax → (t, face, b1, b2).
+def any_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax):
+    """True when some triangle is hit with tmin < t < tmax; stops at the first found.
 
-    lo, hi float64 (N, 3); first, count int32 (N,); order int32 (F,); tri float64
-    (F, 3, 3) — the `BVH` fields; o, d 3-tuples. face is the original face index,
-    (b1, b2) the barycentrics of its corners 1 and 2; a miss is (inf, -1, 0.0, 0.0).
+    Arguments as `closest_hit`.
     """
-    stack = np.empty(STACK_SIZE, np.int32)
-    stack_t = np.empty(STACK_SIZE, np.float64)
-    return closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax,
-                             stack, stack_t)
+    stack = _local_array(STACK_SIZE, np.int32)
+    return any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack)
 
 
 @njit(cache=True)
 def any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack):
-    """`any_hit` with a caller-provided int32 (STACK_SIZE,) traversal stack."""
+    """`any_hit` with a caller-provided int32 (STACK_SIZE,) traversal stack (scratch)."""
     if lo.shape[0] == 0:
         return False
     inv = inverse_direction(d)
@@ -494,35 +575,34 @@ def any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack):
 
 
 @njit(cache=True)
-def any_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax):
-    """True when some triangle is hit with tmin < t < tmax; stops at the first found.
+def closest_hit_bvh(bvh, o, d, tmin, tmax):
+    """`closest_hit` taking the `BVH` NamedTuple itself (from Python or jitted code)."""
+    return closest_hit(bvh.lo, bvh.hi, bvh.first, bvh.count, bvh.order, bvh.tri,
+                       o, d, tmin, tmax)
 
-    Arguments as `closest_hit`.
-    """
-    stack = np.empty(STACK_SIZE, np.int32)
-    return any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack)
+
+@njit(cache=True)
+def any_hit_bvh(bvh, o, d, tmin, tmax):
+    """`any_hit` taking the `BVH` NamedTuple itself (from Python or jitted code)."""
+    return any_hit(bvh.lo, bvh.hi, bvh.first, bvh.count, bvh.order, bvh.tri,
+                   o, d, tmin, tmax)
 
 
 @njit(cache=True, parallel=True)
 def closest_hit_rays(lo, hi, first, count, order, tri, origins, directions, tmin, tmax):
     """`closest_hit` for each of R rays (origins, directions float64 (R, 3); scalar
-    tmin, tmax), in parallel over chunks of rays. Returns t float64 (R,), face int32
+    tmin, tmax), in parallel over rays. Returns t float64 (R,), face int32
     (R,), b1, b2 float64 (R,)."""
     R = origins.shape[0]
     t_out = np.empty(R)
     f_out = np.empty(R, np.int32)
     b1_out = np.empty(R)
     b2_out = np.empty(R)
-    n_chunks = (R + _CHUNK - 1) // _CHUNK
-    for c in prange(n_chunks):
-        stack = np.empty(STACK_SIZE, np.int32)
-        stack_t = np.empty(STACK_SIZE, np.float64)
-        for r in range(c * _CHUNK, min(R, (c + 1) * _CHUNK)):
-            t, f, b1, b2 = closest_hit_stack(lo, hi, first, count, order, tri,
-                                             _row(origins, r), _row(directions, r),
-                                             tmin, tmax, stack, stack_t)
-            t_out[r] = t
-            f_out[r] = f
-            b1_out[r] = b1
-            b2_out[r] = b2
+    for r in prange(R):
+        t, f, b1, b2 = closest_hit(lo, hi, first, count, order, tri,
+                                   _row(origins, r), _row(directions, r), tmin, tmax)
+        t_out[r] = t
+        f_out[r] = f
+        b1_out[r] = b1
+        b2_out[r] = b2
     return t_out, f_out, b1_out, b2_out

@@ -136,12 +136,12 @@ def ray_box_interval(o, inv_d, lo, hi, t0, t1):
     tnear = max(t0, entry distance). Boundaries count as inside (a flat box, lo = hi
     on an axis, is hit), and the far end is widened by 1 + 2γ(3) so rounding never
     culls a box that the ray touches. An axis-parallel ray (inv_d = ±inf) outside the
-    slab misses; one inside it is unconstrained by that axis.
+    slab misses; one inside it is unconstrained by that axis. A zero direction misses.
     """
     tnear, tfar = _slab(o[0], inv_d[0], lo[0], hi[0], t0, t1)
     tnear, tfar = _slab(o[1], inv_d[1], lo[1], hi[1], tnear, tfar)
     tnear, tfar = _slab(o[2], inv_d[2], lo[2], hi[2], tnear, tfar)
-    return tnear <= tfar, tnear
+    return tnear <= tfar and tnear < INF, tnear
 
 
 @njit(cache=True)

@@ -97,7 +97,13 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     eps = 1e-6 * extent  # secondary rays start this far off the surface (no acne)
     texels, table, n_levels = pack_textures(draw.textures)
     has_alpha = np.array([t.has_alpha for t in draw.textures] or [False])
-    options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), eps)
+    # A pixel's ray cone: its angle (perspective) or its width (orthographic).
+    if camera.orthographic:
+        spread, width0 = 0.0, camera.height / height
+    else:
+        spread, width0 = 2.0 * math.tan(camera.fovy / 2.0) / height, 0.0
+    options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), eps, spread,
+               width0)
     color = np.zeros((height, width, 3), np.float32)
     depth = np.ones((height, width), np.float32)
     face_id = np.full((height, width), -1, np.int32)

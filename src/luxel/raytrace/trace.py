@@ -23,7 +23,7 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE,
+from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE, MAT_UV,
                                     MAT_TRANSPARENCY, MAT_WRAP_S, MAT_WRAP_T, illuminate_parts,
                                     incidence, material_uv, modulate)
 from ..shading.textures import sample
@@ -36,6 +36,7 @@ TRIANGLE = 1
 SPHERE = 2
 
 STACK = 64          # pending rays per pixel; a ray pushes at most two, so depth <= 30 fits
+STACK_FIELDS = 13   # origin (3), direction (3), weight (3), depth, tmin, tmax, cone width
 SHADOW_STEPS = 32   # transparent surfaces one shadow ray may cross
 ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
 
@@ -114,6 +115,40 @@ def visible_hit(o, d, tmin, tmax, geometry, scratch, materials, textures):
 
 
 @njit(cache=True)
+def footprint(kind, index, P, geometry, material, cone, cos_incidence):
+    """ρ of SPEC §5's trilinear level of detail, from a ray cone (Akenine-Möller et al.,
+    2019) instead of screen-space derivatives: texels per world unit × the cone's width
+    at P, stretched by 1/cos of the incidence angle — the rasterizer's ρ for a primary ray.
+
+    Texels per world unit is sqrt(uv area in texels / world area) of the triangle, or of
+    the sphere's (u, v) map at P; the material's uv transform scales the uv area by its
+    determinant (the caller multiplies by the texture's width, so this is in uv units).
+    """
+    _, _, _, _, _, _, positions, _, uvs, faces, _, centres, radii, _, sphere_frame = geometry
+    m = MAT_UV
+    uv_scale = abs(material[m] * material[m + 4] - material[m + 1] * material[m + 3])
+    if kind == SPHERE:
+        f = sphere_frame[index]
+        c = (centres[index, 0], centres[index, 1], centres[index, 2])
+        n = normalize(sub(P, c))
+        cos_lat = math.sqrt(max(1.0 - (f[1] * n[0] + f[4] * n[1] + f[7] * n[2]) ** 2, 1e-6))
+        density = uv_scale / (2.0 * math.pi * math.pi * radii[index] ** 2 * cos_lat)
+    else:
+        i, j, k = faces[index, 0], faces[index, 1], faces[index, 2]
+        e1 = sub((positions[j, 0], positions[j, 1], positions[j, 2]),
+                 (positions[i, 0], positions[i, 1], positions[i, 2]))
+        e2 = sub((positions[k, 0], positions[k, 1], positions[k, 2]),
+                 (positions[i, 0], positions[i, 1], positions[i, 2]))
+        world = math.sqrt(dot(cross(e1, e2), cross(e1, e2)))
+        uv_area = abs((uvs[j, 0] - uvs[i, 0]) * (uvs[k, 1] - uvs[i, 1])
+                      - (uvs[k, 0] - uvs[i, 0]) * (uvs[j, 1] - uvs[i, 1]))
+        if world == 0.0:
+            return 0.0
+        density = uv_scale * uv_area / world
+    return math.sqrt(density) * cone / max(cos_incidence, 1e-6)
+
+
+@njit(cache=True)
 def _orient(d, ng, n):
     """The one place inside vs outside is decided: a ray arrives from outside when it runs
     against the geometric normal. Returns (entering, ng, n) with both normals turned to
@@ -165,13 +200,14 @@ def schlick(cos_i, n1, n2):
 
 
 @njit(cache=True)
-def _push(stack, sp, o, d, w, depth, tmin, tmax):
+def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
     stack[sp, 0], stack[sp, 1], stack[sp, 2] = o
     stack[sp, 3], stack[sp, 4], stack[sp, 5] = d
     stack[sp, 6], stack[sp, 7], stack[sp, 8] = w
     stack[sp, 9] = depth
     stack[sp, 10] = tmin
     stack[sp, 11] = tmax
+    stack[sp, 12] = cone
     return sp + 1
 
 
@@ -180,22 +216,25 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
           stack, visibility, scratch):
     """The colour seen along one primary ray, and what it hit first (t, face id).
 
-    options = (max_depth, specular_model, shadows, fresnel, eps); textures = (texels,
-    table, n_levels, has_alpha); stack float64 (STACK, 12), visibility float64 (n_lights, 3) and
+    options = (max_depth, specular_model, shadows, fresnel, eps, spread, width0) — spread
+    and width0 describe the ray cone of a pixel (radians per unit distance, world width at
+    the eye); textures = (texels, table, n_levels, has_alpha); stack float64 (STACK,
+    STACK_FIELDS), visibility float64 (n_lights, 3) and
     scratch (the BVH stacks) are scratch space.
     """
-    max_depth, specular_model, shadows, fresnel, eps = options
+    max_depth, specular_model, shadows, fresnel, eps, spread, width0 = options
     texels, table, n_levels, _ = textures
     r = g = b = 0.0
     first_t = math.inf
     first_id = -1
-    sp = _push(stack, 0, o, d, (1.0, 1.0, 1.0), 0, tmin, tmax)
+    sp = _push(stack, 0, o, d, (1.0, 1.0, 1.0), 0, tmin, tmax, width0)
     while sp > 0:
         sp -= 1
         o = (stack[sp, 0], stack[sp, 1], stack[sp, 2])
         d = (stack[sp, 3], stack[sp, 4], stack[sp, 5])
         w = (stack[sp, 6], stack[sp, 7], stack[sp, 8])
         depth = int(stack[sp, 9])
+        cone = stack[sp, 12]
         t, kind, index, b1, b2 = visible_hit(o, d, stack[sp, 10], stack[sp, 11], geometry,
                                              scratch, materials, textures)
         if depth == 0:
@@ -222,11 +261,13 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         base, extra = illuminate_parts(P, n, V, material, lights, ambient, specular_model,
                                        visibility)
         tex = int(material[MAT_TEXTURE])
+        cone += spread * t * math.sqrt(dot(d, d))  # the pixel's footprint width at P
         if tex >= 0:
             tu, tv = material_uv(material, u, v)
+            rho = footprint(kind, index, P, geometry, material, cone, abs(dot(D, n)))
             texel = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
                            int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), tu, tv,
-                           0.0, 0.0, 0.0, 0.0)
+                           rho / table[tex, 0, 1], 0.0, 0.0, 0.0)
             local = modulate(texel, base, extra)
         else:
             local = (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])
@@ -252,12 +293,12 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
                     f = schlick(c, n1, n2)
                 kr = (kr[0] + kt[0] * f, kr[1] + kt[1] * f, kr[2] + kt[2] * f)
                 wt = (w[0] * kt[0] * (1.0 - f), w[1] * kt[1] * (1.0 - f), w[2] * kt[2] * (1.0 - f))
-                sp = _push(stack, sp, _offset(P, ng, -eps), T, wt, depth + 1, 0.0, math.inf)
+                sp = _push(stack, sp, _offset(P, ng, -eps), T, wt, depth + 1, 0.0, math.inf, cone)
             else:  # total internal reflection: the internal mirror ray, at full weight
-                sp = _push(stack, sp, outside, mirror, w, depth + 1, 0.0, math.inf)
+                sp = _push(stack, sp, outside, mirror, w, depth + 1, 0.0, math.inf, cone)
         if kr[0] > 0.0 or kr[1] > 0.0 or kr[2] > 0.0:
             wr = (w[0] * kr[0], w[1] * kr[1], w[2] * kr[2])
-            sp = _push(stack, sp, outside, mirror, wr, depth + 1, 0.0, math.inf)
+            sp = _push(stack, sp, outside, mirror, wr, depth + 1, 0.0, math.inf, cone)
     return (r, g, b), first_t, first_id
 
 
@@ -304,7 +345,7 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
     face_id int32 (H, W)."""
     for row in prange(row0, row1):
-        stack = np.empty((STACK, 12))
+        stack = np.empty((STACK, STACK_FIELDS))
         visibility = np.ones((lights.shape[0], 3))
         scratch = (np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
         j = height - 1 - row  # window y from the bottom
@@ -329,7 +370,8 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
                         if samples != 1:
                             c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights,
                                               ambient, background, textures,
-                                              (0, options[1], False, False, options[4]), stack,
+                                              (0, options[1], False, False, options[4],
+                                               options[5], options[6]), stack,
                                               visibility, scratch)
                         face_id[row, i] = fid
                         if fid != -1:
