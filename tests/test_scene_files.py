@@ -12,7 +12,11 @@ from PIL import Image
 import luxel as lx
 from luxel import transforms as T
 
-BUNNY = "/work/shared/data/bunny/bun_zipper_res4.ply"
+from pathlib import Path
+
+# ../shared/data beside the repository root (SPEC's data folder; never copied here).
+DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+BUNNY = str(DATA / "bunny" / "bun_zipper_res4.ply")
 
 
 def write(tmp_path, text, name="scene.yaml"):

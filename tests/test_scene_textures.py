@@ -12,7 +12,10 @@ from PIL import Image
 
 import luxel as lx
 
-SPOT = "/work/shared/data/spot"
+from pathlib import Path
+
+# ../shared/data beside the repository root (never copied here).
+SPOT = str(Path(__file__).resolve().parents[2] / "shared" / "data" / "spot")
 SPOT_MESH = f"{SPOT}/spot_triangulated.obj"
 SPOT_TEXTURE = f"{SPOT}/spot_texture.png"
 
