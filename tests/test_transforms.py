@@ -3,14 +3,13 @@
 
 import math
 
+import glm  # the independent references: test dependencies, never skipped
 import numpy as np
 import pytest
+from transforms3d import axangles
 
 from luxel import transforms as T
 from luxel.errors import LuxelError
-
-glm = pytest.importorskip("glm")
-axangles = pytest.importorskip("transforms3d.axangles")
 
 SEEDS = [0, 1, 2, 3, 4]
 PI = math.pi
