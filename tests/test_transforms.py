@@ -3,9 +3,9 @@
 
 import math
 
-import glm  # the independent references: test dependencies, never skipped
 import numpy as np
 import pytest
+from pyglm import glm  # the independent references: test dependencies, never skipped
 from transforms3d import axangles
 
 from luxel import transforms as T
