@@ -13,7 +13,7 @@ MAX_SIZE = 16384  # pixels per side; larger images would also overflow the exact
 
 
 def _choice(name, value, options):
-    if value not in options:
+    if not isinstance(value, str) or value not in options:
         raise LuxelError(f"render: unknown {name} {value!r}; choose one of "
                          + ", ".join(repr(o) for o in options))
     return options[value]
@@ -63,7 +63,7 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
     height = _size("height", height)
     mode = _choice("shading mode", shading, SHADING_MODES)
     specular_model = _choice("specular model", specular, SPECULAR_MODELS)
-    if renderer not in RENDERERS:
+    if not isinstance(renderer, str) or renderer not in RENDERERS:
         raise LuxelError(f"render: unknown renderer {renderer!r}; choose one of "
                          + ", ".join(repr(r) for r in RENDERERS))
     draw = scene.flatten()
