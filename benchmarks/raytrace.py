@@ -61,6 +61,8 @@ def main():
     cases = []
     if (DATA / "dragon/dragon_vrip.ply").exists():
         dragon = lx.Mesh.load(DATA / "dragon/dragon_vrip.ply")
+        small = lx.primitives.sphere()
+        build_bvh(small.positions, small.faces)  # compile first: time the build alone
         t = time.perf_counter()
         build_bvh(dragon.positions, dragon.faces)
         build = time.perf_counter() - t
