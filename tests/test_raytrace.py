@@ -1158,3 +1158,30 @@ def test_pure_python_tracer_matches_jit(tmp_path):
     assert a.shape == b.shape == (13, 12, 16, 3)
     assert (a[2] == -2).any() and (a[8] >= 0).any()          # analytic spheres, then triangles
     np.testing.assert_allclose(a, b, atol=1e-5, rtol=0)
+
+
+def test_a_mesh_marked_flat_is_shaded_with_its_face_normals():
+    """SPEC §6 / issue: interpolated vertex normals for meshes, the face normal when the mesh
+    is marked flat. A coarse sphere lit head-on: flat, every triangle shows one colour, and
+    that colour is eq. (26) with the face normal at the hit point (here: ambient + kd N·L of a
+    directional light, so it depends on N only)."""
+    coarse = lx.primitives.sphere(slices=8, stacks=4)
+    flat = lx.Mesh(coarse.positions, coarse.faces, coarse.normals, coarse.uvs, flat=True)
+    cam = lx.OrthographicCamera(eye=(0, 0, 5), target=(0, 0, 0), height=2.4)
+    frames = []
+    for mesh in (coarse, flat):
+        scene = lx.Scene(ambient=0.1)
+        scene.add(mesh, lx.Material(diffuse=0.8))
+        scene.add_light(lx.DirectionalLight(direction=(-0.3, -0.4, -1.0), intensity=1.0))
+        frames.append(lx.render(scene, cam, 48, 48, renderer="raytrace", analytic=False))
+    smooth, faceted = frames
+    P, F = flat.positions, flat.faces
+    L = -np.array([-0.3, -0.4, -1.0]) / np.linalg.norm([-0.3, -0.4, -1.0])
+    for f in np.unique(faceted.face_id[faceted.face_id >= 0]):
+        n = np.cross(P[F[f, 1]] - P[F[f, 0]], P[F[f, 2]] - P[F[f, 0]])
+        n /= np.linalg.norm(n)
+        expected = 0.1 * 0.8 + 0.8 * max(n @ L, 0.0)
+        np.testing.assert_allclose(faceted.color[faceted.face_id == f], expected, atol=1e-5)
+    # The smooth mesh interpolates: one face shows several colours.
+    f = np.bincount(smooth.face_id[smooth.face_id >= 0]).argmax()
+    assert np.ptp(smooth.color[smooth.face_id == f][:, 0]) > 0.01

@@ -98,13 +98,17 @@ class Mesh:
         path}`` for a loaded mesh (`Mesh.load`), ``{"primitive": "sphere",
         "radius": 1.0, ...}`` (every parameter) for a primitive, None (the
         default) for a mesh built from arrays. Stored as a shallow copy.
+    flat : bool, optional
+        Marks a faceted mesh: the ray tracer shades it with each face's own
+        normal instead of the interpolated vertex normals (SPEC §6). Default False.
 
     Raises LuxelError (one line naming the argument and the problem) for bad
     shapes, non-integer or out-of-range faces, NaN/inf values, wrong row
     counts, empty positions, and zero-length supplied normals.
     """
 
-    def __init__(self, positions, faces, normals=None, uvs=None, name=None, source=None):
+    def __init__(self, positions, faces, normals=None, uvs=None, name=None, source=None,
+                 flat=False):
         if source is not None and not isinstance(source, dict):
             raise LuxelError(
                 f"Mesh: source must be a dict or None, got {type(source).__name__}"
@@ -115,6 +119,7 @@ class Mesh:
         self.faces = self._check_faces(faces, len(self.positions))
         self.name = None if name is None else str(name)
         self.source = None if source is None else dict(source)
+        self.flat = bool(flat)
         V = self.vertex_count
 
         if normals is None:
@@ -243,7 +248,7 @@ class Mesh:
         normals = self.normals @ np.linalg.inv(A)     # rows: (A^-T n)^T = n^T A^-1
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces
-        return Mesh(positions, faces, normals, self.uvs, self.name)
+        return Mesh(positions, faces, normals, self.uvs, self.name, flat=self.flat)
 
     @classmethod
     def load(cls, path) -> "Mesh":

@@ -31,7 +31,7 @@ def _analytic_sphere(node, M):
 
 def prepare_geometry(draw, analytic):
     """The geometry tuple trace.py reads: BVH arrays over the triangles, the meshes'
-    vertex attributes, and the analytic spheres (centre (S, 3), radius (S,), material
+    vertex attributes, the faces (with material and flat flag), and the analytic spheres (centre (S, 3), radius (S,), material
     (S,), frame (S, 9) local→world rotation, row-major)."""
     keep = np.ones(len(draw.faces), bool)
     centres, radii, materials, frames = [], [], [], []
@@ -50,7 +50,7 @@ def prepare_geometry(draw, analytic):
     # The BVH reports faces of `faces`; map them back to DrawList faces.
     face_ids = np.nonzero(keep)[0].astype(np.int32)
     return (*bvh, draw.positions, draw.normals, draw.uvs, draw.faces[face_ids],
-            draw.face_material[face_ids],
+            draw.face_material[face_ids], draw.face_flat[face_ids],
             np.array(centres, np.float64).reshape(-1, 3), np.array(radii, np.float64),
             np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9)), face_ids
 
@@ -92,7 +92,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     geometry, face_ids = cached_geometry(draw, analytic)
     lo, hi = (draw.positions.min(0), draw.positions.max(0)) if len(draw.positions) else (0, 0)
     extent = float(np.linalg.norm(np.asarray(hi) - np.asarray(lo))) or 1.0
-    for c, r in zip(geometry[11], geometry[12]):
+    for c, r in zip(geometry[12], geometry[13]):
         extent = max(extent, float(np.abs(c).max() + r))
     eps = 1e-6 * extent  # secondary rays start this far off the surface (no acne)
     texels, table, n_levels = pack_textures(draw.textures)

@@ -45,7 +45,7 @@ ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
 def nearest_hit(o, d, tmin, tmax, geometry, scratch):
     """The closest surface along o + t d, tmin < t < tmax → (t, kind, index, b1, b2).
     scratch: the BVH traversal stacks (int32 (STACK_SIZE,), float64 (STACK_SIZE,))."""
-    lo, hi, first, count, order, tri, _, _, _, _, _, centres, radii, _, _ = geometry
+    lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, _, _ = geometry
     t, face, b1, b2 = closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax,
                                         scratch[0], scratch[1])
     kind = TRIANGLE if face >= 0 else MISS
@@ -61,7 +61,7 @@ def nearest_hit(o, d, tmin, tmax, geometry, scratch):
 @njit(cache=True)
 def surface(kind, index, b1, b2, P, geometry):
     """At hit point P: (geometric normal, shading normal, material index, u, v)."""
-    _, _, _, _, _, _, positions, normals, uvs, faces, face_material, centres, radii, \
+    _, _, _, _, _, _, positions, normals, uvs, faces, face_material, face_flat, centres, radii, \
         sphere_material, sphere_frame = geometry
     if kind == SPHERE:
         c = (centres[index, 0], centres[index, 1], centres[index, 2])
@@ -80,9 +80,12 @@ def surface(kind, index, b1, b2, P, geometry):
     c = (positions[k, 0], positions[k, 1], positions[k, 2])
     ng = normalize(cross(sub(b, a), sub(c, a)))
     b0 = 1.0 - b1 - b2
-    n = normalize((b0 * normals[i, 0] + b1 * normals[j, 0] + b2 * normals[k, 0],
-                   b0 * normals[i, 1] + b1 * normals[j, 1] + b2 * normals[k, 1],
-                   b0 * normals[i, 2] + b1 * normals[j, 2] + b2 * normals[k, 2]))
+    if face_flat[index]:
+        n = ng
+    else:
+        n = normalize((b0 * normals[i, 0] + b1 * normals[j, 0] + b2 * normals[k, 0],
+                       b0 * normals[i, 1] + b1 * normals[j, 1] + b2 * normals[k, 1],
+                       b0 * normals[i, 2] + b1 * normals[j, 2] + b2 * normals[k, 2]))
     u = b0 * uvs[i, 0] + b1 * uvs[j, 0] + b2 * uvs[k, 0]
     v = b0 * uvs[i, 1] + b1 * uvs[j, 1] + b2 * uvs[k, 1]
     return ng, n, face_material[index], u, v
@@ -124,7 +127,7 @@ def footprint(kind, index, P, geometry, material, cone, cos_incidence):
     the sphere's (u, v) map at P; the material's uv transform scales the uv area by its
     determinant (the caller multiplies by the texture's width, so this is in uv units).
     """
-    _, _, _, _, _, _, positions, _, uvs, faces, _, centres, radii, _, sphere_frame = geometry
+    _, _, _, _, _, _, positions, _, uvs, faces, _, _, centres, radii, _, sphere_frame = geometry
     m = MAT_UV
     uv_scale = abs(material[m] * material[m + 4] - material[m + 1] * material[m + 3])
     if kind == SPHERE:

@@ -92,7 +92,9 @@ class DrawList:
     faces: int32 (F, 3) into the vertex arrays; face_material: int32 (F,) into
     materials, float64 (M, MATERIAL_SIZE); lights: float64 (L, LIGHT_SIZE); ambient: (3,);
     textures: the Textures the materials' MAT_TEXTURE entries index;
-    parts: one (node, world matrix, first face, end face) per mesh-bearing node, in order.
+    parts: one (node, world matrix, first face, end face) per mesh-bearing node, in order;
+    face_flat: bool (F,), faces of meshes marked flat (shaded with their face normal by the
+    ray tracer).
     """
 
     positions: np.ndarray
@@ -105,13 +107,14 @@ class DrawList:
     ambient: np.ndarray
     textures: list
     parts: list
+    face_flat: np.ndarray
 
 
 def _concatenate(nodes, material_index):
     """World-space vertex and face arrays of ``(node, world matrix, material)`` triples:
     (positions (V, 3), normals (V, 3), uvs (V, 2), faces int32 (F, 3), face_material
-    int32 (F,), parts), each array read-only."""
-    positions, normals, uvs, faces, face_material, parts = [], [], [], [], [], []
+    int32 (F,), face_flat bool (F,), parts), each array read-only."""
+    positions, normals, uvs, faces, face_material, face_flat, parts = [], [], [], [], [], [], []
     base = base_face = 0
     for node, M, material in nodes:
         mesh = node.mesh
@@ -122,15 +125,17 @@ def _concatenate(nodes, material_index):
         corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
         faces.append(corners + base)
         face_material.append(np.full(len(mesh.faces), material_index[id(material)], np.int32))
+        face_flat.append(np.full(len(mesh.faces), mesh.flat))
         parts.append((node, M, base_face, base_face + mesh.triangle_count))
         base += mesh.vertex_count
         base_face += mesh.triangle_count
     if not nodes:
         arrays = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((0, 3), np.int32),
-                  np.zeros(0, np.int32))
+                  np.zeros(0, np.int32), np.zeros(0, bool))
     else:
         arrays = (np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
-                  np.concatenate(faces).astype(np.int32), np.concatenate(face_material))
+                  np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
+                  np.concatenate(face_flat))
     for a in arrays:
         a.flags.writeable = False
     return (*arrays, parts)
@@ -200,12 +205,13 @@ class Scene:
                     textures.append(tex)
                 materials.append(material.pack(texture_index.get(id(tex), -1)))
         materials = np.stack(materials) if materials else np.stack([DEFAULT_MATERIAL.pack()])
-        key = [(id(node.mesh), M.tobytes(), material_index[id(m)]) for node, M, m in nodes]
+        key = [(id(node.mesh), node.mesh.flat, M.tobytes(), material_index[id(m)])
+               for node, M, m in nodes]
         if self._geometry is None or self._geometry[0] != key:
             self._geometry = (key, _concatenate(nodes, material_index))
-        positions, normals, uvs, faces, face_material, parts = self._geometry[1]
+        positions, normals, uvs, faces, face_material, face_flat, parts = self._geometry[1]
         return DrawList(positions, normals, uvs, faces, face_material, materials,
-                        pack_lights(self.lights), self.ambient, textures, parts)
+                        pack_lights(self.lights), self.ambient, textures, parts, face_flat)
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
