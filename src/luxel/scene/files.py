@@ -986,19 +986,22 @@ class _Reader:
             scene.root.children.append(self.node(node, ("nodes", i)))
         return scene
 
+    def load_file(self, name, path, loader):
+        """``loader`` (Mesh.load, Texture.load) on a file named relative to the scene file,
+        its errors located at ``path.file``."""
+        file = Path(name)
+        full = file if file.is_absolute() else self.folder / file
+        if not full.exists():
+            raise self.doc.error(path + ("file",), f"no such file {name!r}")
+        try:
+            return loader(full)
+        except LuxelError as e:
+            message = str(e).removeprefix(f"{full}: ")
+            raise self.doc.error(path + ("file",), f"cannot load {name!r}: {message}") from None
+
     def mesh(self, name, spec, path):
         if isinstance(spec, _FileMesh):
-            file = Path(spec.file)
-            full = file if file.is_absolute() else self.folder / file
-            if not full.exists():
-                raise self.doc.error(path + ("file",), f"no such file {spec.file!r}")
-            try:
-                mesh = Mesh.load(full)
-            except LuxelError as e:
-                message = str(e)
-                message = message[len(f"{full}: "):] if message.startswith(f"{full}: ") else message
-                raise self.doc.error(path + ("file",), f"cannot load {spec.file!r}: {message}") \
-                    from None
+            mesh = self.load_file(spec.file, path, Mesh.load)
         elif isinstance(spec, _InlineMesh):
             with self.luxel_errors(path):
                 mesh = Mesh(spec.positions, np.array(spec.faces, dtype=np.int64).reshape(-1, 3),
@@ -1011,16 +1014,7 @@ class _Reader:
 
     def texture(self, name, spec, path):
         if isinstance(spec, _FileTexture):
-            file = Path(spec.file)
-            full = file if file.is_absolute() else self.folder / file
-            if not full.exists():
-                raise self.doc.error(path + ("file",), f"no such file {spec.file!r}")
-            try:
-                texture = Texture.load(full)
-            except LuxelError as e:
-                message = str(e).removeprefix(f"{full}: ")
-                raise self.doc.error(path + ("file",), f"cannot load {spec.file!r}: {message}") \
-                    from None
+            texture = self.load_file(spec.file, path, Texture.load)
         elif isinstance(spec, _CheckerTexture):
             args = {k: v for k, v in spec.checker if v is not None}
             with self.luxel_errors(path + ("checker",)):
