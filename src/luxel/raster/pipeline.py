@@ -1,12 +1,12 @@
 """The rasterization pipeline, its stages in order (SPEC §1, §4):
 
-    vertex → clip → viewport → rasterize → resolve → shade
+    vertex → clip → viewport → rasterize → shade
 
 Each stage is one function here; the per-triangle and per-pixel work is in Numba
 kernels (clip.py, rasterize.py, shade.py). The boundary is the fragment buffer: the
-rasterizer says which face each pixel sees, at what depth, with which barycentrics;
-shading modes are functions over that buffer and never see a triangle's screen
-position.
+rasterizer says which face each pixel sees and at what depth; shading modes are
+functions over that buffer (each recovering the pixel's perspective-correct
+barycentrics in its face) and never see a triangle's screen position.
 """
 
 from dataclasses import dataclass
@@ -32,14 +32,13 @@ class Fragments:
     """The rasterizer's output, one entry per pixel (row 0 at the top).
 
     face: int32 (H, W), the scene face seen, −1 for none; depth: float32 (H, W), window
-    z in [0, 1], 1.0 for none; bary: float64 (H, W, 3), perspective-correct
-    barycentrics in that face; coverage: int32 (H, W), triangles covering the pixel
-    before the depth test.
+    z in [0, 1], 1.0 for none; coverage: int32 (H, W), triangles covering the pixel
+    before the depth test. The perspective-correct barycentrics of a pixel in its face
+    follow from the face and the pixel (shade.perspective_barycentrics).
     """
 
     face: np.ndarray
     depth: np.ndarray
-    bary: np.ndarray
     coverage: np.ndarray
 
 
@@ -116,47 +115,21 @@ def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
     return material, uv
 
 
-def rasterize(window, fixed, triangles, skip, width, height, cull_backfaces, tri_material,
-              materials, uv, textures):
-    """Coverage, depth test and barycentrics of every triangle → (tri, depth, bary, coverage),
-    with ``tri`` indexing ``triangles``; ``textures`` = (texels, table, n_levels, has_alpha)."""
+def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cull_backfaces,
+              tri_material, materials, uv, textures):
+    """Coverage and depth test of every triangle → Fragments, the pieces of clipped faces
+    reported as their source face; ``textures`` = (texels, table, n_levels, has_alpha)."""
     order, box = setup_triangles(fixed, triangles, skip, width, height, cull_backfaces)
     tiles_x = (width + TILE - 1) // TILE
     tiles_y = (height + TILE - 1) // TILE
     start, items = bin_triangles(order, box, tiles_x, tiles_y)
-    tri = np.full((height, width), -1, np.int32)
+    face = np.full((height, width), -1, np.int32)
     depth = np.ones((height, width), np.float32)
-    bary = np.zeros((height, width, 3), np.float64)  # float64: huge clipped faces keep exact positions
     coverage = np.zeros((height, width), np.int32)
     rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
-                    tri, depth, bary, coverage, tri_material, materials, uv, *textures)
-    return tri, depth, bary, coverage
-
-
-@njit(cache=True, parallel=True)
-def _resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source):
-    """Map clipped pieces back to their faces: face id, and barycentrics in the face
-    (Σ over the piece's corners of its barycentric × that corner's barycentrics in the face)."""
-    H, W = tri.shape
-    for r in prange(H):
-        for c in range(W):
-            t = tri[r, c]
-            if t < n_faces:
-                continue
-            b0, b1, b2 = bary[r, c, 0], bary[r, c, 1], bary[r, c, 2]
-            i = triangles[t, 0] - n_vertices
-            j = triangles[t, 1] - n_vertices
-            k = triangles[t, 2] - n_vertices
-            for m in range(3):
-                bary[r, c, m] = b0 * corner_bary[i, m] + b1 * corner_bary[j, m] + b2 * corner_bary[k, m]
-            tri[r, c] = source[t - n_faces]
-
-
-def resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source):
-    """Raster triangle ids → scene face ids, barycentrics → barycentrics in the face (in place)."""
-    if len(source):
-        _resolve(tri, bary, n_faces, triangles, n_vertices, corner_bary, source)
-    return tri, bary
+                    n_faces, source, face, depth, coverage, tri_material, materials, uv,
+                    *textures)
+    return Fragments(face, depth, coverage)
 
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
@@ -173,7 +146,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
             vertex_colour = gouraud_colours(visible, draw.faces, draw.positions, draw.normals,
                                             *args[2:])
     texels, table, n_levels, _ = textures
-    return shade_fragments(mode, fragments.face, fragments.bary, draw.faces, draw.positions,
+    return shade_fragments(mode, fragments.face, draw.faces, draw.positions,
                            draw.normals, draw.uvs, clip, draw.face_material, draw.materials,
                            draw.lights, draw.ambient, camera, specular_model, face_colour,
                            vertex_colour, texels, table, n_levels, background)
@@ -188,11 +161,8 @@ def render_raster(draw, camera, width, height, mode, specular_model, cull_backfa
     textures = pack_textures(draw.textures)
     textures += (np.array([t.has_alpha for t in draw.textures] or [False]),)
     tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
-    tri, depth, bary, coverage = rasterize(window, fixed, triangles, skip, width, height,
-                                           cull_backfaces, tri_material, draw.materials, uv,
-                                           textures)
-    face, bary = resolve(tri, bary, len(draw.faces), triangles, len(clip), corner_bary, source)
-    fragments = Fragments(face, depth, bary, coverage)
+    fragments = rasterize(window, fixed, triangles, skip, len(draw.faces), source, width, height,
+                          cull_backfaces, tri_material, draw.materials, uv, textures)
     color = shade(mode, fragments, draw, clip, camera.pack(), specular_model, textures,
                   background)
     return color, fragments

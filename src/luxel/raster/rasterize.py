@@ -9,19 +9,16 @@ Three named steps, each a Numba kernel:
    TILE x TILE screen tile its box touches.
 3. ``rasterize_tiles`` — tiles in parallel; in each, its triangles in order: exact
    integer edge tests at pixel centres with the left/bottom fill rule, the z-buffer
-   test (GL_LESS), and, for the fragment that wins, its triangle and its
-   perspective-correct barycentrics.
+   test (GL_LESS), and, for the fragment that wins, the scene face it belongs to.
 
 Coverage uses window x, y snapped to 1/256 pixel (8 sub-pixel bits, as Mesa's
 llvmpipe); depth and barycentrics are interpolated from the unsnapped values.
 Window y points up: pixel row j (from the bottom) is image row H − 1 − j.
 
-Perspective-correct interpolation: screen-space barycentrics λi (areas of the
-sub-triangles in the window) are not the surface's barycentrics, because the divide
-by w bends straight lines of constant parameter. An attribute a with value ai at the
-vertices interpolates correctly as (Σ λi ai / wi) / (Σ λi / wi); so the surface's
-barycentrics are bi = (λi / wi) / Σj (λj / wj). Depth z_w is affine in the window,
-so it uses λi directly.
+Depth z_w is affine in the window, so it is interpolated with the screen-space
+barycentrics λi directly (as one plane per triangle). The perspective-correct
+barycentrics that shading needs are not stored: shade.py recomputes them from the
+face and the pixel (``perspective_barycentrics``), so the fragment buffer stays small.
 """
 
 import numpy as np
@@ -146,10 +143,11 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
 
 
 @njit(cache=True)
-def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
-                        tri_id, depth, bary, coverage, cutout, alpha_test):
-    """Draw triangle ``t`` (corners ``tri``) into the pixels [bx0, bx1] x [by0, by1] (y up);
-    with ``alpha_test``, fragments whose texel alpha is below 0.5 are discarded."""
+def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, height,
+                        face_id, depth, coverage, cutout, alpha_test):
+    """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
+    [bx0, bx1] x [by0, by1] (y up); with ``alpha_test``, fragments whose texel alpha is
+    below 0.5 are discarded."""
     i0 = tri[0]
     i1 = tri[2] if flip else tri[1]
     i2 = tri[1] if flip else tri[2]
@@ -186,39 +184,34 @@ def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
     c0 = ((x2 - x1) * (-y1) - (y2 - y1) * (-x1)) * inv
     c1 = ((x0 - x2) * (-y2) - (y0 - y2) * (-x2)) * inv
     z0, z1, z2 = window[i0, 2], window[i1, 2], window[i2, 2]
+    # Window z is affine in x, y: z = z2 + l0 (z0 − z2) + l1 (z1 − z2), as one plane.
+    zx = a0 * (z0 - z2) + a1 * (z1 - z2)
+    zy = b0 * (z0 - z2) + b1 * (z1 - z2)
+    zc = z2 + c0 * (z0 - z2) + c1 * (z1 - z2)
     q0, q1, q2 = window[i0, 3], window[i1, 3], window[i2, 3]  # 1/w
 
     for j in range(by0, by1 + 1):
         e0, e1, e2 = e0_row, e1_row, e2_row
         row = height - 1 - j
         yc = j + 0.5
+        z_row = zy * yc + zc
         for i in range(bx0, bx1 + 1):
             if (e0 | e1 | e2) >= 0:  # all three non-negative: covered
                 xc = i + 0.5
-                l0 = a0 * xc + b0 * yc + c0
-                l1 = a1 * xc + b1 * yc + c1
-                l2 = 1.0 - l0 - l1
-                if alpha_test and _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2,
-                                           a0, a1, b0, b1):
-                    e0 += e0_dx
-                    e1 += e1_dx
-                    e2 += e2_dx
-                    continue
+                if alpha_test:
+                    l0 = a0 * xc + b0 * yc + c0
+                    l1 = a1 * xc + b1 * yc + c1
+                    if _cut_out(cutout, i0, i1, i2, l0, l1, 1.0 - l0 - l1, q0, q1, q2,
+                                a0, a1, b0, b1):
+                        e0 += e0_dx
+                        e1 += e1_dx
+                        e2 += e2_dx
+                        continue
                 coverage[row, i] += 1
-                z = np.float32(l0 * z0 + l1 * z1 + l2 * z2)
+                z = np.float32(zx * xc + z_row)
                 if z < depth[row, i]:
                     depth[row, i] = z
-                    tri_id[row, i] = t
-                    p0, p1, p2 = l0 * q0, l1 * q1, l2 * q2
-                    s = 1.0 / (p0 + p1 + p2)
-                    bary[row, i, 0] = p0 * s
-                    # Back to the triangle's own corner order.
-                    if flip:
-                        bary[row, i, 1] = p2 * s
-                        bary[row, i, 2] = p1 * s
-                    else:
-                        bary[row, i, 1] = p1 * s
-                        bary[row, i, 2] = p2 * s
+                    face_id[row, i] = face
             e0 += e0_dx
             e1 += e1_dx
             e2 += e2_dx
@@ -229,15 +222,16 @@ def _rasterize_triangle(t, tri, flip, fixed, window, bx0, by0, bx1, by1, height,
 
 @njit(cache=True, parallel=True)
 def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, width, height,
-                    tri_id, depth, bary, coverage, tri_material, materials, uv, texels, table,
-                    n_levels, texture_alpha):
+                    n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
+                    texels, table, n_levels, texture_alpha):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel).
 
-    tri_id int32 (H, W), depth float32 (H, W), bary float64 (H, W, 3) and coverage
-    int32 (H, W) (how many triangles covered the pixel, before the depth test) are
-    written in place. A triangle whose material (tri_material (T,) into materials) has
-    a texture with alpha (texture_alpha (n_textures,) bool) is alpha-tested, with the
-    per-vertex uv (N, 2) and the packed textures.
+    face_id int32 (H, W) (the scene face seen: triangle t < n_faces is face t, a clipped
+    piece t is face source[t − n_faces]), depth float32 (H, W) and coverage int32 (H, W)
+    (how many triangles covered the pixel, before the depth test) are written in place.
+    A triangle whose material (tri_material (T,) into materials) has a texture with alpha
+    (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
+    the packed textures.
     """
     n_tiles = start.shape[0] - 1
     for k in prange(n_tiles):
@@ -250,8 +244,9 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
             material = materials[tri_material[t]]
             tex = int(material[MAT_TEXTURE])
             alpha_test = tex >= 0 and texture_alpha[tex]
-            _rasterize_triangle(t, tris[t], order[t] == SWAPPED, fixed, window,
+            face = t if t < n_faces else source[t - n_faces]
+            _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
                                 max(box[t, 0], tx0), max(box[t, 1], ty0),
                                 min(box[t, 2], tx1), min(box[t, 3], ty1), height,
-                                tri_id, depth, bary, coverage,
+                                face_id, depth, coverage,
                                 (material, uv, texels, table, n_levels), alpha_test)

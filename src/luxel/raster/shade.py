@@ -1,7 +1,8 @@
 """Shading modes over the fragment buffer (SPEC §4, §5), all calling shading.illumination.
 
-A fragment is (face, barycentrics b0, b1, b2 in that face). Each mode is a small
-function of one fragment:
+A fragment is a pixel and the face it sees; its perspective-correct barycentrics
+b0, b1, b2 in that face are recovered from the face's clip coordinates
+(``perspective_barycentrics``). Each mode is a small function of one fragment:
 
 - flat:    the model once per face, at its centroid with its face normal;
 - gouraud: the model at each vertex with the vertex normal, clamped to [0, 1],
@@ -80,7 +81,7 @@ def flat_colours(visible, faces, positions, face_material, materials, lights, am
                  specular_model, visibility):
     """float64 (F, 6): base and extra of eq. (26) at each visible face's centroid with its
     face normal (see _store_parts)."""
-    out = np.zeros((faces.shape[0], 6))
+    out = np.empty((faces.shape[0], 6))  # rows of hidden faces are never read
     for f in prange(faces.shape[0]):
         if not visible[f]:
             continue
@@ -113,7 +114,7 @@ def gouraud_colours(visible, faces, positions, normals, face_material, materials
     """float64 (V, 6): base and extra of eq. (26) at each vertex of a visible face, with its
     vertex normal (see _store_parts)."""
     vm = _vertex_materials(visible, faces, face_material, positions.shape[0])
-    out = np.zeros((positions.shape[0], 6))
+    out = np.empty((positions.shape[0], 6))  # rows of unused vertices are never read
     for v in prange(positions.shape[0]):
         if vm[v] < 0:
             continue
@@ -135,14 +136,59 @@ def _interpolate(values, faces, f, b0, b1, b2, first):
 
 
 @njit(cache=True)
-def texture_at(f, b0, b1, b2, x, y, faces, uvs, clip, material, texels, table, n_levels, screen):
-    """The texel colour (r, g, b, a) seen at pixel centre (x, y) (window, y up) in face f.
+def face_adjugate(clip, faces, f):
+    """adj(M), row-major (9 values), of M = face f's clip-space (x, y, w) columns.
+
+    A point of the face with barycentrics b has clip coordinates M b, and it is seen at
+    NDC (px, py) exactly when M b ∝ (px, py, 1); so b ∝ M⁻¹ (px, py, 1) ∝ adj(M) (px, py, 1)
+    (the determinant cancels when b is normalised). See perspective_barycentrics.
+    """
+    i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
+    a, b, c = clip[i, 0], clip[j, 0], clip[k, 0]
+    d, e, g = clip[i, 1], clip[j, 1], clip[k, 1]
+    p, q, r = clip[i, 3], clip[j, 3], clip[k, 3]
+    return (e * r - g * q, c * q - b * r, b * g - c * e,
+            g * p - d * r, a * r - c * p, c * d - a * g,
+            d * q - e * p, b * p - a * q, a * e - b * d)
+
+
+@njit(cache=True)
+def perspective_barycentrics(adj, px, py):
+    """The face's own barycentrics (b0, b1, b2) at NDC point (px, py), and s = Σ adj·(px, py, 1).
+
+    Perspective-correct interpolation: screen-space barycentrics (areas in the window)
+    are not the surface's, because the divide by w bends lines of constant parameter;
+    an attribute interpolates correctly as (Σ λi ai / wi) / (Σ λi / wi). Solving
+    M b ∝ (px, py, 1) in clip space (homogeneous rasterization) gives the same b
+    directly, and stays valid for faces that cross the camera plane (clipped faces).
+    A pixel centre that the snapped edges cover but the exact face does not (a sliver,
+    an edge pixel) gets its barycentrics clamped onto the face; a face seen exactly
+    edge-on gets its centroid.
+    """
+    s0 = adj[0] * px + adj[1] * py + adj[2]
+    s1 = adj[3] * px + adj[4] * py + adj[5]
+    s2 = adj[6] * px + adj[7] * py + adj[8]
+    s = s0 + s1 + s2
+    if s == 0.0:
+        return 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, s
+    b0, b1, b2 = s0 / s, s1 / s, s2 / s
+    if b0 < 0.0 or b1 < 0.0 or b2 < 0.0:
+        b0, b1, b2 = max(b0, 0.0), max(b1, 0.0), max(b2, 0.0)
+        total = b0 + b1 + b2
+        if not total > 0.0:
+            return 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, s
+        b0, b1, b2 = b0 / total, b1 / total, b2 / total
+    return b0, b1, b2, s
+
+
+@njit(cache=True)
+def texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels, table, n_levels, screen):
+    """The texel colour (r, g, b, a) seen in face f at the pixel whose perspective
+    barycentrics are b (and s, adj from perspective_barycentrics).
 
     For trilinear filtering, the screen-space derivatives of (u, v) are analytic: with
-    M the 3x3 of the face's clip-space (x, y, w) columns, the perspective-correct
-    barycentrics at NDC point p are c / Σc with c = M⁻¹ (px, py, 1) (homogeneous
-    rasterization, valid even for faces that cross the camera plane), so
-    ∂b/∂px = (M⁻¹[:, 0] − b Σ M⁻¹[:, 0]) / Σc, and likewise for py.
+    b = c / Σc and c = adj(M) (px, py, 1), ∂b/∂px = (adj[:, 0] − b Σ adj[:, 0]) / Σc, and
+    likewise for py; d(px)/dx = 2 / W.
     """
     i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
     u0, v0 = material_uv(material, uvs[i, 0], uvs[i, 1])
@@ -152,34 +198,15 @@ def texture_at(f, b0, b1, b2, x, y, faces, uvs, clip, material, texels, table, n
     v = b0 * v0 + b1 * v1 + b2 * v2
     filt = int(material[MAT_FILTER])
     dudx = dvdx = dudy = dvdy = 0.0
-    if filt == FILTER_TRILINEAR:
-        # M = [[x_i], [y_i], [w_i]] for corners i, j, k; its inverse by cofactors.
-        a, b, c = clip[i, 0], clip[j, 0], clip[k, 0]
-        d, e, g = clip[i, 1], clip[j, 1], clip[k, 1]
-        p, q, r = clip[i, 3], clip[j, 3], clip[k, 3]
-        c00, c01, c02 = e * r - g * q, g * p - d * r, d * q - e * p
-        det = a * c00 + b * c01 + c * c02
-        if det != 0.0:
-            # Rows of M⁻¹ (times det): row m gives barycentric m.
-            m00, m01, m02 = c00, c * q - b * r, b * g - c * e
-            m10, m11, m12 = c01, a * r - c * p, c * d - a * g
-            m20, m21, m22 = c02, b * p - a * q, a * e - b * d
-            px = 2.0 * x / screen[0] - 1.0
-            py = 2.0 * y / screen[1] - 1.0
-            s0 = m00 * px + m01 * py + m02
-            s1 = m10 * px + m11 * py + m12
-            s2 = m20 * px + m21 * py + m22
-            s = s0 + s1 + s2
-            if s != 0.0:
-                h0, h1, h2 = s0 / s, s1 / s, s2 / s
-                sx = m00 + m10 + m20
-                sy = m01 + m11 + m21
-                kx = 2.0 / (screen[0] * s)  # d(px)/dx = 2 / W
-                ky = 2.0 / (screen[1] * s)
-                d0x, d1x, d2x = (m00 - h0 * sx) * kx, (m10 - h1 * sx) * kx, (m20 - h2 * sx) * kx
-                d0y, d1y, d2y = (m01 - h0 * sy) * ky, (m11 - h1 * sy) * ky, (m21 - h2 * sy) * ky
-                dudx, dvdx = d0x * u0 + d1x * u1 + d2x * u2, d0x * v0 + d1x * v1 + d2x * v2
-                dudy, dvdy = d0y * u0 + d1y * u1 + d2y * u2, d0y * v0 + d1y * v1 + d2y * v2
+    if filt == FILTER_TRILINEAR and s != 0.0:
+        sx = adj[0] + adj[3] + adj[6]
+        sy = adj[1] + adj[4] + adj[7]
+        kx = 2.0 / (screen[0] * s)
+        ky = 2.0 / (screen[1] * s)
+        d0x, d1x, d2x = (adj[0] - b0 * sx) * kx, (adj[3] - b1 * sx) * kx, (adj[6] - b2 * sx) * kx
+        d0y, d1y, d2y = (adj[1] - b0 * sy) * ky, (adj[4] - b1 * sy) * ky, (adj[7] - b2 * sy) * ky
+        dudx, dvdx = d0x * u0 + d1x * u1 + d2x * u2, d0x * v0 + d1x * v1 + d2x * v2
+        dudy, dvdy = d0y * u0 + d1y * u1 + d2y * u2, d0y * v0 + d1y * v1 + d2y * v2
     return sample(texels, table, n_levels, int(material[MAT_TEXTURE]), filt,
                   int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), u, v,
                   dudx, dvdx, dudy, dvdy)
@@ -196,26 +223,34 @@ def shade_phong(f, b0, b1, b2, faces, positions, normals, material, lights, ambi
 
 
 @njit(cache=True, parallel=True)
-def shade_fragments(mode, face, bary, faces, positions, normals, uvs, clip, face_material,
+def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_material,
                     materials, lights, ambient, camera, specular_model, face_colour,
                     vertex_colour, texels, table, n_levels, background):
-    """float32 (H, W, 3) colours in [0, 1] of the fragment buffer, in shading ``mode``.
+    """float32 (H, W, 3) colours in [0, 1] of the fragment buffer face (H, W), in ``mode``.
 
     face_colour (F, 6) for flat and vertex_colour (V, 6) for Gouraud hold base and extra;
-    clip (V, 4) are the vertices' clip coordinates (for texture derivatives).
+    clip (V, 4) are the vertices' clip coordinates, from which each pixel's
+    perspective-correct barycentrics are recovered (perspective_barycentrics).
     """
     H, W = face.shape
     screen = (float(W), float(H))
     visibility = np.ones((lights.shape[0], 3))  # no shadows in a rasterizer: every light reaches
+    bg = _clamp01((background[0], background[1], background[2]))
     color = np.empty((H, W, 3), np.float32)
     for r in prange(H):
+        py = 2.0 * (H - r - 0.5) / H - 1.0  # NDC y of the row's pixel centres (window y up)
         for c in range(W):
             f = face[r, c]
             if f < 0:
-                col = (background[0], background[1], background[2])
+                color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
+                continue
+            material = materials[face_material[f]]
+            textured = material[MAT_TEXTURE] >= 0
+            if mode == FLAT and not textured:
+                col = (face_colour[f, 0], face_colour[f, 1], face_colour[f, 2])  # clamped sum
             else:
-                b0, b1, b2 = bary[r, c, 0], bary[r, c, 1], bary[r, c, 2]
-                material = materials[face_material[f]]
+                adj = face_adjugate(clip, faces, f)
+                b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0, py)
                 if mode == FLAT:
                     base = (face_colour[f, 0], face_colour[f, 1], face_colour[f, 2])
                     extra = (face_colour[f, 3], face_colour[f, 4], face_colour[f, 5])
@@ -225,12 +260,11 @@ def shade_fragments(mode, face, bary, faces, positions, normals, uvs, clip, face
                 else:
                     base, extra = shade_phong(f, b0, b1, b2, faces, positions, normals, material,
                                               lights, ambient, camera, specular_model, visibility)
-                if material[MAT_TEXTURE] >= 0:
-                    texel = texture_at(f, b0, b1, b2, c + 0.5, H - r - 0.5, faces, uvs, clip,
-                                       material, texels, table, n_levels, screen)
-                    col = modulate(texel, base, extra)
+                if textured:
+                    texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
+                                       table, n_levels, screen)
+                    col = _clamp01(modulate(texel, base, extra))
                 else:
-                    col = (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])
-            col = _clamp01(col)
+                    col = _clamp01((base[0] + extra[0], base[1] + extra[1], base[2] + extra[2]))
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
     return color
