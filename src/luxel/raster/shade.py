@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
-                                    illuminate_parts, material_uv, modulate)
+                                    illuminate_batch, illuminate_parts, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
 
@@ -213,13 +213,18 @@ def texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels, table, n_lev
 
 
 @njit(cache=True)
-def shade_phong(f, b0, b1, b2, faces, positions, normals, material, lights, ambient, camera,
-                specular_model, visibility):
-    """(base, extra) of eq. (26) at one pixel, with the interpolated, renormalised normal."""
-    P = _interpolate(positions, faces, f, b0, b1, b2, 0)
-    N = normalize(_interpolate(normals, faces, f, b0, b1, b2, 0))
-    return illuminate_parts(P, N, view_vector(camera, P), material, lights, ambient,
-                            specular_model, visibility)
+def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
+    """Phong's interpolation step for a batch of fragments: P (the interpolated world
+    position), N (the interpolated normal, renormalised) and V (towards the viewer),
+    float64 (3, n) each, from frag_face int32 (n,) and bary float64 (3, n)."""
+    for k in range(frag_face.shape[0]):
+        f = frag_face[k]
+        b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
+        p = _interpolate(positions, faces, f, b0, b1, b2, 0)
+        n = normalize(_interpolate(normals, faces, f, b0, b1, b2, 0))
+        v = view_vector(camera, p)
+        for c in range(3):
+            P[c, k], N[c, k], V[c, k] = p[c], n[c], v[c]
 
 
 @njit(cache=True, parallel=True)
@@ -231,40 +236,74 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
     face_colour (F, 6) for flat and vertex_colour (V, 6) for Gouraud hold base and extra;
     clip (V, 4) are the vertices' clip coordinates, from which each pixel's
     perspective-correct barycentrics are recovered (perspective_barycentrics).
+
+    Row by row, in three steps: the row's fragments and their barycentrics; base and
+    extra of eq. (26) for all of them at once (Phong: illuminate_batch, whose loops are
+    SIMD); then texture, clamp and store.
     """
     H, W = face.shape
     screen = (float(W), float(H))
-    visibility = np.ones((lights.shape[0], 3))  # no shadows in a rasterizer: every light reaches
     bg = _clamp01((background[0], background[1], background[2]))
     color = np.empty((H, W, 3), np.float32)
     for r in prange(H):
         py = 2.0 * (H - r - 0.5) / H - 1.0  # NDC y of the row's pixel centres (window y up)
+        n = 0
+        for c in range(W):
+            if face[r, c] >= 0:
+                n += 1
+            else:
+                color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
+        if n == 0:
+            continue
+        # 1. The row's fragments: column, face, material, perspective barycentrics.
+        column = np.empty(n, np.int32)
+        frag_face = np.empty(n, np.int32)
+        frag_material = np.empty(n, np.int32)
+        bary = np.empty((3, n))
+        k = 0
         for c in range(W):
             f = face[r, c]
             if f < 0:
-                color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
                 continue
-            material = materials[face_material[f]]
-            textured = material[MAT_TEXTURE] >= 0
-            if mode == FLAT and not textured:
-                col = (face_colour[f, 0], face_colour[f, 1], face_colour[f, 2])  # clamped sum
-            else:
+            column[k], frag_face[k], frag_material[k] = c, f, face_material[f]
+            if mode != FLAT:  # a flat colour needs no barycentrics
+                bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
+                    face_adjugate(clip, faces, f), 2.0 * (c + 0.5) / W - 1.0, py)
+            k += 1
+        # 2. base and extra of eq. (26) per fragment.
+        base = np.empty((3, n))
+        extra = np.empty((3, n))
+        if mode == PHONG:
+            P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
+            phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V)
+            illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
+                             base, extra)
+        else:
+            colours = face_colour if mode == FLAT else vertex_colour
+            for k in range(n):
+                f = frag_face[k]
+                if mode == FLAT:
+                    for ch in range(3):
+                        base[ch, k], extra[ch, k] = colours[f, ch], colours[f, 3 + ch]
+                else:
+                    b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
+                    lo = _interpolate(colours, faces, f, b0, b1, b2, 0)
+                    hi = _interpolate(colours, faces, f, b0, b1, b2, 3)
+                    for ch in range(3):
+                        base[ch, k], extra[ch, k] = lo[ch], hi[ch]
+        # 3. Texture (modulates base, SPEC §5), clamp, store.
+        for k in range(n):
+            c, f = column[k], frag_face[k]
+            material = materials[frag_material[k]]
+            lo = (base[0, k], base[1, k], base[2, k])
+            hi = (extra[0, k], extra[1, k], extra[2, k])
+            if material[MAT_TEXTURE] >= 0:
                 adj = face_adjugate(clip, faces, f)
                 b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0, py)
-                if mode == FLAT:
-                    base = (face_colour[f, 0], face_colour[f, 1], face_colour[f, 2])
-                    extra = (face_colour[f, 3], face_colour[f, 4], face_colour[f, 5])
-                elif mode == GOURAUD:
-                    base = _interpolate(vertex_colour, faces, f, b0, b1, b2, 0)
-                    extra = _interpolate(vertex_colour, faces, f, b0, b1, b2, 3)
-                else:
-                    base, extra = shade_phong(f, b0, b1, b2, faces, positions, normals, material,
-                                              lights, ambient, camera, specular_model, visibility)
-                if textured:
-                    texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
-                                       table, n_levels, screen)
-                    col = _clamp01(modulate(texel, base, extra))
-                else:
-                    col = _clamp01((base[0] + extra[0], base[1] + extra[1], base[2] + extra[2]))
+                texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
+                                   table, n_levels, screen)
+                col = _clamp01(modulate(texel, lo, hi))
+            else:
+                col = _clamp01((lo[0] + hi[0], lo[1] + hi[1], lo[2] + hi[2]))
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
     return color

@@ -11,6 +11,7 @@ the viewer.
 
 import math
 
+import numpy as np
 from numba import njit
 
 from .vec import dot, normalize, reflect, sub
@@ -58,35 +59,75 @@ def material_uv(material, u, v):
             material[m + 3] * u + material[m + 4] * v + material[m + 5])
 
 
-@njit(cache=True)
+MAX_SQUARING_EXPONENT = 4096  # integer exponents up to this are raised by repeated squaring
+
+
+@njit(cache=True, error_model="numpy")
+def power(x, n):
+    """x ** n for x >= 0. An integer n (the usual Phong exponent) is applied by repeated
+    squaring — several times cheaper than pow, within a few ulp of it, and the same
+    sequence of products as power_batch, so both renderers get identical highlights."""
+    if n != math.floor(n) or not 0.0 <= n <= MAX_SQUARING_EXPONENT:
+        return x ** n
+    k = int(n)
+    result = 1.0
+    while k:
+        if k & 1:
+            result *= x
+        x *= x
+        k >>= 1
+    return result
+
+
+@njit(cache=True, error_model="numpy")
 def attenuation(d, kc, kl, kq):
     """1 / (kc + kl d + kq d²); the notes' 1/(d + d0), eq. (22)(25), is kc = d0, kl = 1, kq = 0."""
     return 1.0 / (kc + kl * d + kq * d * d)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def lambert(N, L):
     """cos θ = N·L of eq. (21)(22), zero when the light is behind the surface."""
     return max(dot(N, L), 0.0)
 
 
+@njit(cache=True, error_model="numpy")
+def halfway(L, V):
+    """H = normalize(L + V), Blinn's halfway vector."""
+    return normalize((L[0] + V[0], L[1] + V[1], L[2] + V[2]))
+
+
+@njit(cache=True, error_model="numpy")
+def specular_base(N, L, V, blinn):
+    """What the exponent n raises: R·V of eq. (24)(25) with R = 2N(N·L) − L (eq. 29), or
+    Blinn–Phong's N·H with H = normalize(L + V) (SPEC §3 extensions)."""
+    return dot(N, halfway(L, V)) if blinn else dot(reflect(L, N), V)
+
+
 @njit(cache=True)
 def phong_specular(N, L, V, n):
-    """(R·V)^n of eq. (24)(25) with R = 2N(N·L) − L (eq. 29); zero when R·V < 0."""
-    rv = dot(reflect(L, N), V)
-    if rv <= 0.0:
-        return 0.0
-    return rv ** n
+    """(R·V)^n of eq. (24)(25); zero when R·V < 0."""
+    rv = specular_base(N, L, V, False)
+    return power(rv, n) if rv > 0.0 else 0.0
 
 
 @njit(cache=True)
 def blinn_specular(N, L, V, n):
-    """Blinn–Phong (N·H)^n with H = normalize(L + V) (SPEC §3 extensions)."""
-    H = normalize((L[0] + V[0], L[1] + V[1], L[2] + V[2]))
-    nh = dot(N, H)
-    if nh <= 0.0:
-        return 0.0
-    return nh ** n
+    """Blinn–Phong (N·H)^n; zero when N·H < 0."""
+    nh = specular_base(N, L, V, True)
+    return power(nh, n) if nh > 0.0 else 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def point_incidence(Q, P, kc, kl, kq):
+    """(L, d, att): the unit vector from P towards a light at Q, the distance, and the
+    attenuation 1 / (kc + kl d + kq d²) there; zero L and att when P is at Q."""
+    t = sub(Q, P)
+    d = math.sqrt(dot(t, t))
+    if d == 0.0:
+        return (0.0, 0.0, 0.0), 0.0, 0.0
+    inv = 1.0 / d
+    return (t[0] * inv, t[1] * inv, t[2] * inv), d, attenuation(d, kc, kl, kq)
 
 
 @njit(cache=True)
@@ -102,20 +143,31 @@ def incidence(light, P):
     if kind == DIRECTIONAL:
         D = (light[LIGHT_DIRECTION], light[LIGHT_DIRECTION + 1], light[LIGHT_DIRECTION + 2])
         return (-D[0], -D[1], -D[2]), math.inf, 1.0
-    to_light = sub((light[LIGHT_POSITION], light[LIGHT_POSITION + 1], light[LIGHT_POSITION + 2]), P)
-    d = math.sqrt(dot(to_light, to_light))
-    if d == 0.0:
-        return (0.0, 0.0, 0.0), 0.0, 0.0
-    L = (to_light[0] / d, to_light[1] / d, to_light[2] / d)
-    factor = attenuation(d, light[LIGHT_ATTENUATION], light[LIGHT_ATTENUATION + 1],
-                         light[LIGHT_ATTENUATION + 2])
-    if kind == SPOT:
+    L, d, factor = point_incidence(
+        (light[LIGHT_POSITION], light[LIGHT_POSITION + 1], light[LIGHT_POSITION + 2]), P,
+        light[LIGHT_ATTENUATION], light[LIGHT_ATTENUATION + 1], light[LIGHT_ATTENUATION + 2])
+    if kind == SPOT and factor != 0.0:
         D = (light[LIGHT_DIRECTION], light[LIGHT_DIRECTION + 1], light[LIGHT_DIRECTION + 2])
         cos_off_axis = -dot(L, D)
         if cos_off_axis < light[LIGHT_SPOT_COS]:
             return L, d, 0.0
         factor *= cos_off_axis ** light[LIGHT_SPOT_EXPONENT]
     return L, d, factor
+
+
+@njit(cache=True, error_model="numpy")
+def _weights(N, L, V, factor, blinn):
+    """What one light adds at one point, before the colours: (att · N·L, the specular
+    base, and the factor its power is scaled by: att where the base is positive) — all
+    zero where the light is behind the surface (no highlight from a hidden light)."""
+    ndotl = lambert(N, L)
+    lit = ndotl > 0.0 and factor != 0.0
+    s = specular_base(N, L, V, blinn)
+    if not lit:
+        return 0.0, 0.0, 0.0
+    if s <= 0.0:
+        return factor * ndotl, 0.0, 0.0
+    return factor * ndotl, s, factor
 
 
 @njit(cache=True)
@@ -128,17 +180,10 @@ def direct_light(P, N, V, material, light, specular_model):
     are kept apart because a texture modulates only the diffuse part (SPEC §5); the
     ray tracer multiplies both by the light's shadow transmission.
     """
-    L, d, factor = incidence(light, P)
-    ndotl = dot(N, L)
-    if ndotl <= 0.0 or factor == 0.0:
-        return (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-    n = material[MAT_SHININESS]
-    if specular_model == SPECULAR_BLINN:
-        spec = blinn_specular(N, L, V, n)
-    else:
-        spec = phong_specular(N, L, V, n)
-    ip = factor * ndotl
-    isp = factor * spec
+    L, _, factor = incidence(light, P)
+    ip, s, isp = _weights(N, L, V, factor, specular_model == SPECULAR_BLINN)
+    if isp != 0.0:
+        isp *= power(s, material[MAT_SHININESS])
     r, g, b = light[LIGHT_INTENSITY], light[LIGHT_INTENSITY + 1], light[LIGHT_INTENSITY + 2]
     return ((r * material[MAT_KD] * ip, g * material[MAT_KD + 1] * ip, b * material[MAT_KD + 2] * ip),
             (r * material[MAT_KS] * isp, g * material[MAT_KS + 1] * isp, b * material[MAT_KS + 2] * isp))
@@ -189,3 +234,94 @@ def modulate(texel, base, extra):
     """texel · base + extra: OpenGL's modulate with a separate specular colour (SPEC §5)."""
     return (texel[0] * base[0] + extra[0], texel[1] * base[1] + extra[1],
             texel[2] * base[2] + extra[2])
+
+
+# --- The same model over a batch of points, laid out for SIMD --------------------------
+#
+# The rasterizer's Phong mode evaluates eq. (26) at every visible pixel. One call of
+# illuminate_parts per pixel is scalar code; the same terms over a batch of points in
+# structure-of-arrays form (x, y, z in separate rows) compile to vector loops. Each loop
+# below composes the scalar functions above (attenuation, lambert, reflect, halfway,
+# power's squaring), so the equations still exist once.
+
+
+@njit(cache=True, error_model="numpy")
+def _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor):
+    """_weights for one light at every point of a batch. P, N, V: float64 (3, n);
+    outputs float64 (n,). Point and directional lights are vector loops; a spot light
+    goes through incidence point by point."""
+    kind = int(light[LIGHT_TYPE])
+    blinn = specular_model == SPECULAR_BLINN
+    Q = (light[LIGHT_POSITION], light[LIGHT_POSITION + 1], light[LIGHT_POSITION + 2])
+    D = (light[LIGHT_DIRECTION], light[LIGHT_DIRECTION + 1], light[LIGHT_DIRECTION + 2])
+    kc, kl, kq = light[LIGHT_ATTENUATION], light[LIGHT_ATTENUATION + 1], light[LIGHT_ATTENUATION + 2]
+    n = P.shape[1]
+    if kind == POINT:
+        for i in range(n):
+            L, _, att = point_incidence(Q, (P[0, i], P[1, i], P[2, i]), kc, kl, kq)
+            diffuse[i], specular[i], specular_factor[i] = _weights(
+                (N[0, i], N[1, i], N[2, i]), L, (V[0, i], V[1, i], V[2, i]), att, blinn)
+    elif kind == DIRECTIONAL:
+        L = (-D[0], -D[1], -D[2])
+        for i in range(n):
+            diffuse[i], specular[i], specular_factor[i] = _weights(
+                (N[0, i], N[1, i], N[2, i]), L, (V[0, i], V[1, i], V[2, i]), 1.0, blinn)
+    else:
+        for i in range(n):
+            L, _, factor = incidence(light, (P[0, i], P[1, i], P[2, i]))
+            diffuse[i], specular[i], specular_factor[i] = _weights(
+                (N[0, i], N[1, i], N[2, i]), L, (V[0, i], V[1, i], V[2, i]), factor, blinn)
+
+
+@njit(cache=True, error_model="numpy")
+def power_batch(x, exponent):
+    """x[i] **= exponent[i] in place, by power's repeated squaring (so the same products)
+    when every exponent is a small integer, else by power itself."""
+    top = 0.0
+    for i in range(x.shape[0]):
+        e = exponent[i]
+        if e != math.floor(e) or not 0.0 <= e <= MAX_SQUARING_EXPONENT:
+            for j in range(x.shape[0]):
+                x[j] = power(x[j], exponent[j])
+            return
+        top = max(top, e)
+    bits = np.empty(x.shape[0], np.int64)
+    result = np.ones(x.shape[0])
+    for i in range(x.shape[0]):
+        bits[i] = int(exponent[i])
+    bit = 1
+    while bit <= top:
+        for i in range(x.shape[0]):
+            result[i] = result[i] * x[i] if bits[i] & bit else result[i]
+            x[i] = x[i] * x[i]
+        bit <<= 1
+    x[:] = result
+
+
+@njit(cache=True, error_model="numpy")
+def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra):
+    """illuminate_parts at n points at once (no shadows: every light reaches).
+
+    P, N, V: float64 (3, n) (N, V unit); material: int (n,) rows of materials (M,
+    MATERIAL_SIZE); lights (n_lights, LIGHT_SIZE); ambient (3,). Writes base and extra,
+    float64 (3, n), as illuminate_parts returns them.
+    """
+    n = P.shape[1]
+    diffuse, specular, specular_factor = np.empty(n), np.empty(n), np.empty(n)
+    shininess = np.empty(n)
+    for i in range(n):
+        m = material[i]
+        for c in range(3):
+            base[c, i] = materials[m, MAT_KA + c] * ambient[c]
+            extra[c, i] = materials[m, MAT_EMISSION + c]
+        shininess[i] = materials[m, MAT_SHININESS]
+    for k in range(lights.shape[0]):
+        light = lights[k]
+        _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor)
+        power_batch(specular, shininess)
+        for i in range(n):
+            m = material[i]
+            for c in range(3):
+                ip = light[LIGHT_INTENSITY + c]
+                base[c, i] += ip * materials[m, MAT_KD + c] * diffuse[i]
+                extra[c, i] += ip * materials[m, MAT_KS + c] * (specular_factor[i] * specular[i])

@@ -40,7 +40,7 @@ def length(a):
     return math.sqrt(dot(a, a))
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def normalize(a):
     """``a / |a|``; the zero vector stays zero (a degenerate normal lights nothing)."""
     n = length(a)
