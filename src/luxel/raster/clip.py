@@ -40,25 +40,32 @@ def _plane_distance(x, y, z, w, plane, guard):
 
 
 @njit(cache=True, parallel=True)
-def classify_triangles(clip, faces, guard):
-    """INSIDE / CLIPPED / OUTSIDE per face. clip: float64 (V, 4); faces: int32 (F, 3) -> int8 (F,)."""
+def outcodes(clip, guard):
+    """uint8 (V,): bit p set when vertex v is outside plane p (near, far, then the guard
+    band). clip: float64 (V, 4). Computed once per vertex, shared by its faces."""
+    codes = np.empty(clip.shape[0], np.uint8)
+    for v in prange(clip.shape[0]):
+        x, y, z, w = clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]
+        code = 0
+        for p in range(_N_PLANES):
+            if _plane_distance(x, y, z, w, p, guard) < 0.0:
+                code |= 1 << p
+        codes[v] = code
+    return codes
+
+
+@njit(cache=True, parallel=True)
+def classify_triangles(codes, faces):
+    """INSIDE / CLIPPED / OUTSIDE per face from its corners' outcodes (V,) → int8 (F,):
+    outside when all three corners are outside one same plane, clipped when any corner is
+    outside some plane."""
     n = faces.shape[0]
     status = np.empty(n, np.int8)
     for f in prange(n):
-        outside_all = 0b111111
-        outside_any = 0
-        for k in range(3):
-            v = faces[f, k]
-            x, y, z, w = clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]
-            code = 0
-            for p in range(_N_PLANES):
-                if _plane_distance(x, y, z, w, p, guard) < 0.0:
-                    code |= 1 << p
-            outside_all &= code
-            outside_any |= code
-        if outside_all != 0:
+        a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
+        if a & b & c:
             status[f] = OUTSIDE
-        elif outside_any != 0:
+        elif a | b | c:
             status[f] = CLIPPED
         else:
             status[f] = INSIDE

@@ -19,7 +19,8 @@ from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
-from .shade import FLAT, GOURAUD, flat_colours, gouraud_colours, mark_visible, shade_fragments
+from .shade import (FLAT, GOURAUD, flat_colours, gouraud_colours, shade_fragments, slots,
+                    visible_faces, visible_vertices)
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
 
@@ -65,7 +66,7 @@ def clip_stage(clip, faces, width, height):
     the clipped pieces, whose vertices follow the original ones.
     """
     guard = max(1.0, GUARD_PIXELS / max(width, height) - 1.0)
-    status = clipping.classify_triangles(clip, faces, guard)
+    status = clipping.classify_triangles(clipping.outcodes(clip, guard), faces)
     skip = status != clipping.INSIDE
     if not skip.any():
         return clip, faces, skip, np.zeros((0, 3)), np.zeros(0, np.int32)
@@ -133,23 +134,26 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
 
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
-    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
-    args = (draw.faces, draw.positions, draw.face_material, draw.materials, draw.lights,
-            draw.ambient, camera, specular_model, np.ones((len(draw.lights), 3)))
-    none = np.zeros((1, 6))
-    face_colour = vertex_colour = none
+    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3). Flat and Gouraud
+    first light only the faces / vertices that won a pixel."""
+    colours, slot = np.zeros((1, 6)), np.zeros(1, np.int32)
     if mode in (FLAT, GOURAUD):
-        visible = mark_visible(fragments.face, len(draw.faces))
+        ids = visible_faces(fragments.face, len(draw.faces))
+        lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
         if mode == FLAT:
-            face_colour = flat_colours(visible, *args)
+            colours = flat_colours(ids, draw.faces, draw.positions, draw.face_material, *lighting)
+            slot = slots(ids, len(draw.faces))
         else:
-            vertex_colour = gouraud_colours(visible, draw.faces, draw.positions, draw.normals,
-                                            *args[2:])
+            vertices, vertex_material = visible_vertices(ids, draw.faces, draw.face_material,
+                                                         len(draw.positions))
+            colours = gouraud_colours(vertices, vertex_material, draw.positions, draw.normals,
+                                      *lighting)
+            slot = slots(vertices, len(draw.positions))
     texels, table, n_levels, _ = textures
-    return shade_fragments(mode, fragments.face, draw.faces, draw.positions,
-                           draw.normals, draw.uvs, clip, draw.face_material, draw.materials,
-                           draw.lights, draw.ambient, camera, specular_model, face_colour,
-                           vertex_colour, texels, table, n_levels, background)
+    return shade_fragments(mode, fragments.face, draw.faces, draw.positions, draw.normals,
+                           draw.uvs, clip, draw.face_material, draw.materials, draw.lights,
+                           draw.ambient, camera, specular_model, colours, slot, texels, table,
+                           n_levels, background)
 
 
 def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background):

@@ -24,7 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
-                                    illuminate_batch, illuminate_parts, material_uv, modulate)
+                                    illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
 
@@ -65,65 +65,99 @@ def _store_parts(out, i, material, base, extra):
 
 
 @njit(cache=True, parallel=True)
-def mark_visible(face, n_faces):
-    """bool (F,): the faces that own at least one pixel of face (H, W)."""
+def visible_faces(face, n_faces):
+    """int32 (n,): the faces that own at least one pixel of face (H, W), ascending."""
     seen = np.zeros(n_faces, np.bool_)
     for r in prange(face.shape[0]):
         for c in range(face.shape[1]):
             f = face[r, c]
             if f >= 0:
-                seen[f] = True
-    return seen
-
-
-@njit(cache=True, parallel=True)
-def flat_colours(visible, faces, positions, face_material, materials, lights, ambient, camera,
-                 specular_model, visibility):
-    """float64 (F, 6): base and extra of eq. (26) at each visible face's centroid with its
-    face normal (see _store_parts)."""
-    out = np.empty((faces.shape[0], 6))  # rows of hidden faces are never read
-    for f in prange(faces.shape[0]):
-        if not visible[f]:
-            continue
-        a = _row3(positions, faces[f, 0])
-        b = _row3(positions, faces[f, 1])
-        c = _row3(positions, faces[f, 2])
-        P = ((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0)
-        N = normalize(cross(sub(b, a), sub(c, a)))
-        material = materials[face_material[f]]
-        base, extra = illuminate_parts(P, N, view_vector(camera, P), material, lights, ambient,
-                                       specular_model, visibility)
-        _store_parts(out, f, material, base, extra)
-    return out
+                seen[f] = True  # every thread writes the same value: no race that matters
+    return np.flatnonzero(seen).astype(np.int32)
 
 
 @njit(cache=True)
-def _vertex_materials(visible, faces, face_material, n_vertices):
-    """int32 (V,): the material of each vertex of a visible face, −1 elsewhere."""
+def visible_vertices(ids, faces, face_material, n_vertices):
+    """(vertex ids int32 (m,), their material int32 (m,)): the corners of the faces ``ids``,
+    each with the material of a visible face that uses it."""
     vm = np.full(n_vertices, -1, np.int32)
-    for f in range(faces.shape[0]):
-        if visible[f]:
-            for k in range(3):
-                vm[faces[f, k]] = face_material[f]
-    return vm
+    for f in ids:
+        for k in range(3):
+            vm[faces[f, k]] = face_material[f]
+    vertices = np.flatnonzero(vm >= 0).astype(np.int32)
+    return vertices, vm[vertices]
+
+
+def slots(ids, n):
+    """int32 (n,) with slot[ids[k]] = k: where each visible face or vertex keeps its colour
+    in a compact table (entries of the others are never read)."""
+    slot = np.empty(n, np.int32)
+    slot[ids] = np.arange(len(ids), dtype=np.int32)
+    return slot
+
+
+CHUNK = 256  # points lit per illuminate_batch call in the per-face / per-vertex modes
 
 
 @njit(cache=True, parallel=True)
-def gouraud_colours(visible, faces, positions, normals, face_material, materials, lights, ambient,
-                    camera, specular_model, visibility):
-    """float64 (V, 6): base and extra of eq. (26) at each vertex of a visible face, with its
-    vertex normal (see _store_parts)."""
-    vm = _vertex_materials(visible, faces, face_material, positions.shape[0])
-    out = np.empty((positions.shape[0], 6))  # rows of unused vertices are never read
-    for v in prange(positions.shape[0]):
-        if vm[v] < 0:
-            continue
-        P = _row3(positions, v)
-        material = materials[vm[v]]
-        base, extra = illuminate_parts(P, _row3(normals, v), view_vector(camera, P), material,
-                                       lights, ambient, specular_model, visibility)
-        _store_parts(out, v, material, base, extra)
+def face_points(ids, faces, positions):
+    """Each face of ``ids``: its centroid and unit face normal, float64 (3, n) each."""
+    n = ids.shape[0]
+    P, N = np.empty((3, n)), np.empty((3, n))
+    for j in prange(n):
+        f = ids[j]
+        a = _row3(positions, faces[f, 0])
+        b = _row3(positions, faces[f, 1])
+        c = _row3(positions, faces[f, 2])
+        p = ((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0)
+        n_ = normalize(cross(sub(b, a), sub(c, a)))
+        for k in range(3):
+            P[k, j], N[k, j] = p[k], n_[k]
+    return P, N
+
+
+@njit(cache=True, parallel=True)
+def light_points(P, N, material, materials, lights, ambient, camera, specular_model):
+    """float64 (n, 6): base and extra of eq. (26) (see _store_parts) at points P with unit
+    normals N, float64 (3, n) each, and materials int32 (n,) — in parallel batches of
+    CHUNK through illuminate_batch."""
+    n = P.shape[1]
+    out = np.empty((n, 6))
+    for chunk in prange((n + CHUNK - 1) // CHUNK):
+        first = chunk * CHUNK
+        m = min(n, first + CHUNK) - first
+        p = np.ascontiguousarray(P[:, first:first + m])
+        normal = np.ascontiguousarray(N[:, first:first + m])
+        V = np.empty((3, m))
+        for j in range(m):
+            v = view_vector(camera, (p[0, j], p[1, j], p[2, j]))
+            V[0, j], V[1, j], V[2, j] = v
+        rows = material[first:first + m]
+        base, extra = np.empty((3, m)), np.empty((3, m))
+        illuminate_batch(p, normal, V, rows, materials, lights, ambient, specular_model, base, extra)
+        for j in range(m):
+            _store_parts(out, first + j, materials[rows[j]], (base[0, j], base[1, j], base[2, j]),
+                         (extra[0, j], extra[1, j], extra[2, j]))
     return out
+
+
+def flat_colours(ids, faces, positions, face_material, materials, lights, ambient, camera,
+                 specular_model):
+    """float64 (n, 6): base and extra of eq. (26) at the centroid of each face of ``ids``,
+    with its face normal (see _store_parts)."""
+    P, N = face_points(ids, faces, positions)
+    return light_points(P, N, face_material[ids], materials, lights, ambient, camera,
+                        specular_model)
+
+
+def gouraud_colours(vertices, vertex_material, positions, normals, materials, lights, ambient,
+                    camera, specular_model):
+    """float64 (m, 6): base and extra of eq. (26) at each vertex of ``vertices``, with its
+    vertex normal (see _store_parts)."""
+    P = np.ascontiguousarray(positions[vertices].T)
+    N = np.ascontiguousarray(normals[vertices].T)
+    return light_points(P, N, vertex_material, materials, lights, ambient, camera,
+                        specular_model)
 
 
 @njit(cache=True)
@@ -229,11 +263,12 @@ def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
 
 @njit(cache=True, parallel=True)
 def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_material,
-                    materials, lights, ambient, camera, specular_model, face_colour,
-                    vertex_colour, texels, table, n_levels, background):
+                    materials, lights, ambient, camera, specular_model, colours, slot,
+                    texels, table, n_levels, background):
     """float32 (H, W, 3) colours in [0, 1] of the fragment buffer face (H, W), in ``mode``.
 
-    face_colour (F, 6) for flat and vertex_colour (V, 6) for Gouraud hold base and extra;
+    colours (n, 6) hold base and extra per visible face (flat) or vertex (Gouraud), face
+    or vertex i at row slot[i];
     clip (V, 4) are the vertices' clip coordinates, from which each pixel's
     perspective-correct barycentrics are recovered (perspective_barycentrics).
 
@@ -278,19 +313,22 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
             phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V)
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
                              base, extra)
+        elif mode == FLAT:
+            for k in range(n):
+                i = slot[frag_face[k]]
+                for ch in range(3):
+                    base[ch, k], extra[ch, k] = colours[i, ch], colours[i, 3 + ch]
         else:
-            colours = face_colour if mode == FLAT else vertex_colour
             for k in range(n):
                 f = frag_face[k]
-                if mode == FLAT:
-                    for ch in range(3):
-                        base[ch, k], extra[ch, k] = colours[f, ch], colours[f, 3 + ch]
-                else:
-                    b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
-                    lo = _interpolate(colours, faces, f, b0, b1, b2, 0)
-                    hi = _interpolate(colours, faces, f, b0, b1, b2, 3)
-                    for ch in range(3):
-                        base[ch, k], extra[ch, k] = lo[ch], hi[ch]
+                i, j, l = slot[faces[f, 0]], slot[faces[f, 1]], slot[faces[f, 2]]
+                b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
+                for ch in range(6):
+                    value = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
+                    if ch < 3:
+                        base[ch, k] = value
+                    else:
+                        extra[ch - 3, k] = value
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             c, f = column[k], frag_face[k]
