@@ -1,0 +1,179 @@
+"""shading.illumination's batch form against its scalar form and against NumPy (SPEC §3),
+and the rasterizer's per-pixel building blocks against independent references: the
+perspective barycentrics of raster/shade.py and the clip outcodes of raster/clip.py."""
+
+import numpy as np
+import pytest
+
+import luxel as lx
+from luxel.raster import clip as clipping
+from luxel.raster.shade import face_adjugate, perspective_barycentrics
+from luxel.shading import illumination as il
+
+RNG = np.random.default_rng(26)
+
+LIGHTS = {
+    "point": lx.PointLight(position=(1.0, 2.0, 3.0), intensity=(6.0, 5.0, 4.0), d0=1.0),
+    "point, quadratic": lx.PointLight(position=(-2.0, 1.0, 0.5), intensity=(1.0, 2.0, 3.0),
+                                      attenuation=(0.5, 0.2, 0.1)),
+    "directional": lx.DirectionalLight(direction=(0.3, -1.0, -0.6), intensity=(0.9, 0.8, 0.7)),
+    "spot": lx.SpotLight(position=(0.0, 3.0, 1.0), direction=(0.0, -1.0, -0.2),
+                         intensity=(5.0, 5.0, 5.0), cutoff=np.radians(35), exponent=8),
+}
+MATERIALS = [
+    lx.Material(ambient=0.2, diffuse=(0.8, 0.3, 0.2), specular=(1.0, 1.0, 1.0), shininess=40),
+    lx.Material(diffuse=(0.1, 0.9, 0.4), specular=(0.5, 0.2, 0.9), shininess=7.5,
+                emission=(0.05, 0.0, 0.1)),
+    lx.Material(diffuse=0.6, specular=0.3, shininess=1),
+    lx.Material(diffuse=0.6, specular=0.7, shininess=0),
+    lx.Material(diffuse=0.6, specular=0.7, shininess=300),
+]
+
+
+def random_points(n):
+    """Points around the origin with unit normals (a third facing away from the lights),
+    unit view vectors, and one point exactly at the first light."""
+    P = RNG.normal(size=(3, n))
+    P[:, 0] = LIGHTS["point"].position
+    N = RNG.normal(size=(3, n))
+    N /= np.linalg.norm(N, axis=0)
+    V = np.array([[0.0], [0.5], [5.0]]) - P
+    V /= np.linalg.norm(V, axis=0)
+    return P, N, V
+
+
+def scalar_parts(P, N, V, rows, materials, lights, ambient, model):
+    base, extra = np.empty_like(P), np.empty_like(P)
+    visibility = np.ones((len(lights), 3))
+    for i in range(P.shape[1]):
+        b, e = il.illuminate_parts(tuple(P[:, i]), tuple(N[:, i]), tuple(V[:, i]),
+                                   materials[rows[i]], lights, ambient, model, visibility)
+        base[:, i], extra[:, i] = b, e
+    return base, extra
+
+
+def numpy_model(P, N, V, rows, materials, lights, ambient, model):
+    """eq. (26) written again in NumPy, term by term, from SPEC §3 (no luxel code)."""
+    m = materials[rows]
+    ka, kd, ks = m[:, 0:3].T, m[:, 3:6].T, m[:, 6:9].T
+    ke, n = m[:, 9:12].T, m[:, 12]
+    base = ka * ambient[:, None]
+    extra = ke.copy()
+    for light in lights:
+        kind = int(light[0])
+        if kind == il.DIRECTIONAL:
+            L = np.broadcast_to(-light[4:7, None], P.shape)
+            factor = np.ones(P.shape[1])
+        else:
+            to_light = light[1:4, None] - P
+            d = np.linalg.norm(to_light, axis=0)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                L = np.where(d > 0, to_light / d, 0.0)
+                kc, kl, kq = light[10:13]
+                factor = np.where(d > 0, 1.0 / (kc + kl * d + kq * d * d), 0.0)
+            if kind == il.SPOT:
+                cos_off = -(L * light[4:7, None]).sum(0)
+                with np.errstate(invalid="ignore"):
+                    spot = np.where(cos_off >= light[13], np.abs(cos_off) ** light[14], 0.0)
+                factor = factor * spot
+        ndotl = (N * L).sum(0)
+        lit = (ndotl > 0) & (factor != 0)
+        if model == il.SPECULAR_BLINN:
+            H = L + V
+            H = H / np.linalg.norm(H, axis=0)
+            s = (N * H).sum(0)
+        else:
+            R = 2 * ndotl * N - L  # eq. (29)
+            s = (R * V).sum(0)
+        with np.errstate(invalid="ignore"):
+            spec = np.where(lit & (s > 0), np.abs(s) ** n, 0.0)
+        ip = light[7:10, None]
+        base = base + np.where(lit, ip * kd * factor * ndotl, 0.0)
+        extra = extra + ip * ks * factor * spec
+    return base, extra
+
+
+@pytest.mark.parametrize("model", [il.SPECULAR_PHONG, il.SPECULAR_BLINN], ids=["phong", "blinn"])
+@pytest.mark.parametrize("light_names", [["point"], ["point, quadratic"], ["directional"],
+                                         ["spot"], list(LIGHTS)], ids=lambda x: "+".join(x))
+def test_batch_matches_scalar_bit_for_bit_and_numpy(light_names, model):
+    n = 1500
+    P, N, V = random_points(n)
+    rows = RNG.integers(0, len(MATERIALS), n).astype(np.int32)
+    materials = np.array([m.pack() for m in MATERIALS])
+    lights = np.array([LIGHTS[name].pack() for name in light_names])
+    ambient = np.array([0.3, 0.2, 0.1])
+    base, extra = np.empty_like(P), np.empty_like(P)
+    il.illuminate_batch(P, N, V, rows, materials, lights, ambient, model, base, extra)
+    b_ref, e_ref = scalar_parts(P, N, V, rows, materials, lights, ambient, model)
+    assert np.array_equal(base, b_ref) and np.array_equal(extra, e_ref)
+    b_np, e_np = numpy_model(P, N, V, rows, materials, lights, ambient, model)
+    np.testing.assert_allclose(base, b_np, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(extra, e_np, rtol=1e-10, atol=1e-12)
+    assert (base > ambient.min() * 0.2).any() and (extra > 0.01).any()  # lights do reach
+
+
+def test_power_is_pow_within_a_few_ulp():
+    x = RNG.uniform(0, 1, 2000)
+    for n in (0, 1, 2, 3, 5, 40, 127, 128, 1000, 4096):
+        got = np.array([il.power(v, float(n)) for v in x])
+        np.testing.assert_allclose(got, x ** n, rtol=1e-12, atol=1e-300)
+    for n in (0.5, 7.25, 4097.0, 1e6):  # not small integers: pow itself
+        np.testing.assert_allclose([il.power(v, n) for v in x[:50]], x[:50] ** n, rtol=1e-15,
+                                   atol=1e-300)
+    assert il.power(0.0, 0.0) == 1.0 and il.power(0.0, 3.0) == 0.0
+
+
+@pytest.mark.parametrize("exponents", [[40.0], [0.0, 1.0, 2.0, 40.0, 4096.0], [7.5, 40.0]])
+def test_power_batch_matches_power(exponents):
+    x = RNG.uniform(0, 1, 777)
+    e = np.resize(np.array(exponents), 777)
+    got = x.copy()
+    il.power_batch(got, e)
+    assert np.array_equal(got, [il.power(a, b) for a, b in zip(x, e)])
+
+
+def _clip_of(points, camera, aspect):
+    M = camera.projection_matrix(aspect) @ camera.view_matrix()
+    return np.c_[points, np.ones(len(points))] @ M.T
+
+
+def test_perspective_barycentrics_recover_the_surface_point():
+    """Pick points on random faces by their barycentrics, project them with an independent
+    matrix product, and recover the barycentrics from the NDC point alone."""
+    camera = lx.Camera(eye=(0.3, 0.2, 4.0), target=(0, 0, 0), fovy=np.radians(50))
+    corners = RNG.uniform(-1.5, 1.5, size=(200, 3, 3))
+    clip = _clip_of(corners.reshape(-1, 3), camera, 1.5)
+    faces = np.arange(600, dtype=np.int32).reshape(200, 3)
+    b = RNG.dirichlet([1, 1, 1], size=200)
+    world = np.einsum("fk,fkd->fd", b, corners)
+    c = _clip_of(world, camera, 1.5)
+    ndc = c[:, :2] / c[:, 3:4]
+    for f in range(200):
+        got = perspective_barycentrics(face_adjugate(clip, faces, f), *ndc[f])
+        np.testing.assert_allclose(got[:3], b[f], atol=1e-9)
+        assert got[3] != 0.0
+
+
+def test_perspective_barycentrics_clamp_onto_the_face_and_degenerate_faces():
+    adj = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, -1.0, 1.0)  # b = (px, py, 1 − px − py)
+    np.testing.assert_allclose(perspective_barycentrics(adj, 0.2, 0.3)[:3], (0.2, 0.3, 0.5))
+    b = perspective_barycentrics(adj, -0.1, 0.5)[:3]
+    assert min(b) >= 0 and np.isclose(sum(b), 1) and b[0] == 0  # outside: onto the edge
+    assert perspective_barycentrics((0.0,) * 9, 0.2, 0.3)[:3] == (1 / 3, 1 / 3, 1 / 3)
+
+
+def test_outcodes_classify_like_a_per_face_plane_test():
+    clip = RNG.normal(size=(3000, 4)) * (2, 2, 2, 1) + (0, 0, 0, 1.2)
+    faces = RNG.integers(0, 3000, size=(5000, 3)).astype(np.int32)
+    guard = 1.5
+    codes = clipping.outcodes(clip, guard)
+    status = clipping.classify_triangles(codes, faces)
+    x, y, z, w = clip.T
+    inside = np.stack([z + w, w - z, guard * w + x, guard * w - x, guard * w + y,
+                       guard * w - y], axis=1) >= 0  # (V, 6)
+    corner_in = inside[faces]  # (F, 3, 6)
+    expect = np.where((~corner_in).all(axis=1).any(axis=1), clipping.OUTSIDE,
+                      np.where(corner_in.all(axis=(1, 2)), clipping.INSIDE, clipping.CLIPPED))
+    assert np.array_equal(status, expect)
+    assert len(set(status.tolist())) == 3  # all three cases occur
