@@ -261,6 +261,9 @@ def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
             P[c, k], N[c, k], V[c, k] = p[c], n[c], v[c]
 
 
+BLOCK_ROWS = 8  # image rows shaded as one batch
+
+
 @njit(cache=True, parallel=True)
 def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_material,
                     materials, lights, ambient, camera, specular_model, colours, slot,
@@ -268,43 +271,44 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
     """float32 (H, W, 3) colours in [0, 1] of the fragment buffer face (H, W), in ``mode``.
 
     colours (n, 6) hold base and extra per visible face (flat) or vertex (Gouraud), face
-    or vertex i at row slot[i];
-    clip (V, 4) are the vertices' clip coordinates, from which each pixel's
-    perspective-correct barycentrics are recovered (perspective_barycentrics).
+    or vertex i at row slot[i]; clip (V, 4) are the vertices' clip coordinates, from which
+    each pixel's perspective-correct barycentrics are recovered (perspective_barycentrics).
 
-    Row by row, in three steps: the row's fragments and their barycentrics; base and
-    extra of eq. (26) for all of them at once (Phong: illuminate_batch, whose loops are
-    SIMD); then texture, clamp and store.
+    BLOCK_ROWS rows at a time, in three steps: the block's fragments and their
+    barycentrics; base and extra of eq. (26) for all of them at once (Phong:
+    illuminate_batch, whose loops are SIMD); then texture, clamp and store.
     """
     H, W = face.shape
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
     color = np.empty((H, W, 3), np.float32)
-    for r in prange(H):
-        py = 2.0 * (H - r - 0.5) / H - 1.0  # NDC y of the row's pixel centres (window y up)
+    for block in prange((H + BLOCK_ROWS - 1) // BLOCK_ROWS):
+        top, bottom = block * BLOCK_ROWS, min(H, (block + 1) * BLOCK_ROWS)
         n = 0
-        for c in range(W):
-            if face[r, c] >= 0:
-                n += 1
-            else:
-                color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
+        for r in range(top, bottom):
+            for c in range(W):
+                if face[r, c] >= 0:
+                    n += 1
+                else:
+                    color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
         if n == 0:
             continue
-        # 1. The row's fragments: column, face, material, perspective barycentrics.
-        column = np.empty(n, np.int32)
-        frag_face = np.empty(n, np.int32)
-        frag_material = np.empty(n, np.int32)
+        # 1. The fragments: pixel, face, material, perspective barycentrics.
+        row, column = np.empty(n, np.int32), np.empty(n, np.int32)
+        frag_face, frag_material = np.empty(n, np.int32), np.empty(n, np.int32)
         bary = np.empty((3, n))
         k = 0
-        for c in range(W):
-            f = face[r, c]
-            if f < 0:
-                continue
-            column[k], frag_face[k], frag_material[k] = c, f, face_material[f]
-            if mode != FLAT:  # a flat colour needs no barycentrics
-                bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
-                    face_adjugate(clip, faces, f), 2.0 * (c + 0.5) / W - 1.0, py)
-            k += 1
+        for r in range(top, bottom):
+            py = 2.0 * (H - r - 0.5) / H - 1.0  # NDC y of the row's pixel centres (y up)
+            for c in range(W):
+                f = face[r, c]
+                if f < 0:
+                    continue
+                row[k], column[k], frag_face[k], frag_material[k] = r, c, f, face_material[f]
+                if mode != FLAT:  # a flat colour needs no barycentrics
+                    bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
+                        face_adjugate(clip, faces, f), 2.0 * (c + 0.5) / W - 1.0, py)
+                k += 1
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
@@ -331,13 +335,14 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
                         extra[ch - 3, k] = value
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
-            c, f = column[k], frag_face[k]
-            material = materials[frag_material[k]]
+            r, c, f = row[k], column[k], frag_face[k]
             lo = (base[0, k], base[1, k], base[2, k])
             hi = (extra[0, k], extra[1, k], extra[2, k])
-            if material[MAT_TEXTURE] >= 0:
+            if materials[frag_material[k], MAT_TEXTURE] >= 0:
+                material = materials[frag_material[k]]
                 adj = face_adjugate(clip, faces, f)
-                b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0, py)
+                b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0,
+                                                         2.0 * (H - r - 0.5) / H - 1.0)
                 texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
                                    table, n_levels, screen)
                 col = _clamp01(modulate(texel, lo, hi))
