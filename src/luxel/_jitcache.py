@@ -3,22 +3,59 @@
 Numba keys a cached kernel on its own file's timestamp only, so a kernel that inlines a
 function from another module (every kernel here calls shading.illumination) would keep
 stale machine code after that other module changes — an upgrade or an edit would give
-wrong pictures. So: one stamp, a hash of every luxel source file, stored beside the
-cache files; when it differs, luxel's cache files are deleted and Numba recompiles.
+wrong pictures. So: one stamp beside the cache files, and when luxel's source differs
+from the one the stamp records, luxel's cache files are deleted and Numba recompiles.
+
+The check runs at every import, so it is made cheap: the stamp holds a fingerprint of
+every source file's name, size and modification time in nanoseconds (one ``stat`` each:
+the test make and rsync rely on) and a SHA-256 of their contents. Only when the
+fingerprint differs are the files read and hashed, and the cache is deleted only when
+the contents differ too (a ``touch`` or a checkout of the same text keeps it). An edit,
+a checkout or an upgrade gives a file a new modification time; what is not seen is a
+file replaced by another of the same size with its modification time set back to the
+nanosecond. Deleting the stamp forces the full comparison.
 """
 
 import hashlib
+import os
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
 STAMP = PACKAGE / "__pycache__" / "luxel-kernels.stamp"
 
 
-def source_hash():
+def source_files():
+    """Every luxel source file (*.py below the package), sorted, as paths relative to it."""
+    found = []
+
+    def walk(folder, prefix):
+        with os.scandir(folder) as entries:
+            for entry in entries:
+                if entry.is_dir(follow_symlinks=False):
+                    if entry.name != "__pycache__":
+                        walk(entry.path, prefix + entry.name + "/")
+                elif entry.name.endswith(".py"):
+                    found.append(prefix + entry.name)
+
+    walk(PACKAGE, "")
+    return sorted(found)
+
+
+def source_fingerprint(files):
+    """A digest of each file's name, size and modification time (nanoseconds)."""
     digest = hashlib.sha256()
-    for path in sorted(PACKAGE.rglob("*.py")):
-        digest.update(str(path.relative_to(PACKAGE)).encode())
-        digest.update(path.read_bytes())
+    for name in files:
+        st = os.stat(PACKAGE / name)
+        digest.update(f"{name}\0{st.st_size}\0{st.st_mtime_ns}\n".encode())
+    return digest.hexdigest()
+
+
+def source_hash(files=None):
+    """A digest of each file's name and contents."""
+    digest = hashlib.sha256()
+    for name in source_files() if files is None else files:
+        digest.update(name.encode())
+        digest.update((PACKAGE / name).read_bytes())
     return digest.hexdigest()
 
 
@@ -27,13 +64,20 @@ def invalidate_stale_kernels():
     were written. Silent when the package folder is read-only (Numba then caches
     elsewhere, keyed the same way, and nothing can be done from here)."""
     try:
-        current = source_hash()
-        if STAMP.exists() and STAMP.read_text() == current:
+        files = source_files()
+        fingerprint = source_fingerprint(files)
+        try:
+            recorded = STAMP.read_text().split()
+        except FileNotFoundError:
+            recorded = []
+        if recorded[:1] == [fingerprint]:
             return
-        for pattern in ("*.nbi", "*.nbc"):
-            for stale in PACKAGE.rglob(pattern):
-                stale.unlink(missing_ok=True)
+        current = source_hash(files)
+        if recorded[-1:] != [current]:
+            for pattern in ("*.nbi", "*.nbc"):
+                for stale in PACKAGE.rglob(pattern):
+                    stale.unlink(missing_ok=True)
         STAMP.parent.mkdir(exist_ok=True)
-        STAMP.write_text(current)
+        STAMP.write_text(f"{fingerprint}\n{current}\n")
     except OSError:
         pass
