@@ -1,10 +1,17 @@
-"""Start-up: the stale-kernel check (luxel._jitcache)."""
+"""Start-up: the stale-kernel check (luxel._jitcache), and what `luxel render` loads."""
 
 import os
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
 
 import pytest
 
-from luxel import _jitcache
+from luxel import _jitcache, cli
+from luxel.image import image_format
+
+SRC = Path(__file__).resolve().parents[1] / "src"
 
 
 # ------------------------------------------------------------ the stale-kernel check
@@ -94,3 +101,88 @@ def test_the_real_stamp_matches_the_installed_sources():
     except OSError:
         pytest.skip("read-only package: no stamp")
     assert recorded == [_jitcache.source_fingerprint(files), _jitcache.source_hash(files)]
+
+
+# ------------------------------------------------------------ what the command loads
+
+def test_image_format_loads_only_the_plugins_it_needs():
+    assert image_format(".png") == "PNG"
+    assert image_format(".JPG") == "JPEG"
+    assert image_format(".tif") == "TIFF"   # a rarer one: every plugin is asked
+    assert image_format(".nope") is None
+
+
+@pytest.mark.parametrize("env, tty, maybe", [
+    ({}, False, False), ({}, True, True), ({"FORCE_COLOR": "1"}, False, True),
+    ({"TTY_COMPATIBLE": "1"}, False, True), ({"FORCE_COLOR": ""}, False, False),
+])
+def test_rich_is_asked_only_when_stderr_may_be_a_terminal(monkeypatch, env, tty, maybe):
+    for name in ("FORCE_COLOR", "TTY_COMPATIBLE"):
+        monkeypatch.delenv(name, raising=False)
+    for name, value in env.items():
+        monkeypatch.setenv(name, value)
+
+    class Stream:
+        def isatty(self):
+            return tty
+
+    monkeypatch.setattr(sys, "stderr", Stream())
+    assert cli._maybe_terminal() is maybe
+    if not maybe:
+        assert cli._progress_console() is None
+
+
+SCENE = textwrap.dedent("""\
+    camera: {eye: [0, 0, 5], target: [0, 0, 0]}
+    lights: [{type: point, position: [2, 3, 4]}]
+    meshes: {ball: {primitive: sphere, slices: 8, stacks: 4}}
+    nodes: [{mesh: ball}]
+""")
+
+PROBE = textwrap.dedent("""\
+    import sys
+    from luxel.cli import main
+    try:
+        main(sys.argv[1:])
+    except SystemExit as exc:
+        status = exc.code
+    print(status, *sorted(
+        m for m in ("rich", "trimesh", "PIL.PdfImagePlugin", "PIL.TiffImagePlugin")
+        if m in sys.modules))
+""")
+
+
+def _luxel_process(*args, pythonpath=(SRC,)):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(map(str, pythonpath)))
+    for name in ("FORCE_COLOR", "TTY_COMPATIBLE"):
+        env.pop(name, None)
+    return subprocess.run([sys.executable, "-c", PROBE, *map(str, args)], env=env,
+                          capture_output=True, text=True, timeout=600)
+
+
+def test_render_in_a_fresh_process_loads_no_more_than_it_needs(tmp_path):
+    scene = tmp_path / "s.yaml"
+    scene.write_text(SCENE)
+    out = tmp_path / "s.png"
+    done = _luxel_process("render", scene, "--width", 16, "--height", 12, "-o", out)
+    assert done.returncode == 0, done.stderr
+    # exit status 0; no rich (stderr is a pipe), no trimesh (no mesh file), none of
+    # Pillow's rarer plugins
+    assert done.stdout.splitlines()[-1].split() == ["0"]
+    assert out.stat().st_size > 0
+
+
+def test_a_mesh_file_without_a_working_trimesh_is_one_line(tmp_path):
+    broken = tmp_path / "broken"
+    (broken / "trimesh").mkdir(parents=True)
+    (broken / "trimesh" / "__init__.py").write_text("raise ImportError('broken trimesh')\n")
+    (tmp_path / "m.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scene = tmp_path / "s.yaml"
+    scene.write_text(SCENE.replace("{primitive: sphere, slices: 8, stacks: 4}",
+                                   "{file: m.obj}"))
+    done = _luxel_process("render", scene, "-o", tmp_path / "s.png",
+                          pythonpath=(broken, SRC))
+    lines = done.stderr.splitlines()
+    assert done.stdout.splitlines()[-1].split()[0] == "2"
+    assert len(lines) == 1 and lines[0].startswith("luxel: error: ")
+    assert "needs trimesh: pip install trimesh" in lines[0]

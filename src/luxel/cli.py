@@ -19,10 +19,10 @@ import time
 from pathlib import Path
 
 import click
-from PIL import Image
 
 from . import __version__
 from .errors import LuxelError
+from .image import image_format
 from .render import MAX_SIZE, RENDERERS
 
 EXIT_USAGE = 2  # bad input of any kind: option values, scene data, unwritable output
@@ -76,8 +76,22 @@ class LuxelGroup(click.Group):
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
+def _maybe_terminal():
+    """False when rich would surely find that stderr is not a terminal (so rich, tens of
+    milliseconds of imports, need not be loaded to ask): no TTY_COMPATIBLE=1, no
+    FORCE_COLOR and no tty. True means: ask rich."""
+    if os.environ.get("TTY_COMPATIBLE") == "1" or os.environ.get("FORCE_COLOR"):
+        return True
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, ValueError):  # no stream, or a closed one
+        return False
+
+
 def _progress_console():
     """A rich console on stderr, or None when stderr is not a terminal (keeps logs clean)."""
+    if not _maybe_terminal():
+        return None
     from rich.console import Console
 
     console = Console(stderr=True)
@@ -89,8 +103,7 @@ def _check_output(path):
     path = Path(path)
     if not path.suffix:
         raise LuxelError(f"{path}: no file extension, so no image format (use .png, .jpg, ...)")
-    Image.init()
-    if path.suffix.lower() not in Image.registered_extensions():
+    if image_format(path.suffix) is None:
         raise LuxelError(f"{path}: unknown image format {path.suffix!r} (use .png, .jpg, ...)")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():

@@ -23,6 +23,18 @@ def to_uint8(color, srgb=False):
     return np.rint(c * 255.0).astype(np.uint8)
 
 
+def image_format(suffix):
+    """Pillow's format name for a file extension (".png" -> "PNG"), or None when no
+    installed plugin writes it. Loads only Pillow's common plugins (PNG, JPEG, BMP, GIF,
+    PPM) unless the extension is another one, as ``Image.save`` does itself: importing
+    every plugin costs tens of milliseconds of start-up."""
+    ext = suffix.lower()
+    Image.preinit()
+    if ext not in Image.EXTENSION:
+        Image.init()
+    return Image.EXTENSION.get(ext)
+
+
 def _umask():
     mask = os.umask(0)
     os.umask(mask)
@@ -42,8 +54,8 @@ def save_image(pixels, path):
     try:
         with os.fdopen(fd, "wb") as fh:
             try:
-                Image.fromarray(pixels).save(fh, format=Image.registered_extensions().get(
-                    path.suffix.lower(), path.suffix[1:].upper()))
+                Image.fromarray(pixels).save(fh, format=image_format(path.suffix)
+                                             or path.suffix[1:].upper())
             except (KeyError, ValueError) as exc:
                 raise LuxelError(f"{path}: cannot write this image format ({exc})") from None
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode

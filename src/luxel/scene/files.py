@@ -406,7 +406,7 @@ class _Python:
 class _Spec(BaseModel):
     """Base of every mapping in the file: unknown keys are refused with a suggestion."""
 
-    model_config = ConfigDict(extra="forbid")
+    model_config = ConfigDict(extra="forbid", defer_build=True)
 
     @model_validator(mode="before")
     @classmethod
