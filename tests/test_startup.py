@@ -146,7 +146,8 @@ PROBE = textwrap.dedent("""\
         main(sys.argv[1:])
     except SystemExit as exc:
         status = exc.code
-    print(status, *sorted(
+    import gc
+    print(status, gc.get_freeze_count() > 0, *sorted(
         m for m in ("rich", "trimesh", "PIL.PdfImagePlugin", "PIL.TiffImagePlugin")
         if m in sys.modules))
 """)
@@ -166,9 +167,9 @@ def test_render_in_a_fresh_process_loads_no_more_than_it_needs(tmp_path):
     out = tmp_path / "s.png"
     done = _luxel_process("render", scene, "--width", 16, "--height", 12, "-o", out)
     assert done.returncode == 0, done.stderr
-    # exit status 0; no rich (stderr is a pipe), no trimesh (no mesh file), none of
-    # Pillow's rarer plugins
-    assert done.stdout.splitlines()[-1].split() == ["0"]
+    # exit status 0; the collector frozen for the exit; no rich (stderr is a pipe), no
+    # trimesh (no mesh file), none of Pillow's rarer plugins
+    assert done.stdout.splitlines()[-1].split() == ["0", "True"]
     assert out.stat().st_size > 0
 
 

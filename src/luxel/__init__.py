@@ -11,20 +11,33 @@ illumination model (§3), flat / Gouraud / Phong shading (§4).
     frame.save("out.png")
 """
 
+import gc as _gc
+
 from ._jitcache import invalidate_stale_kernels
 
 invalidate_stale_kernels()  # before any kernel runs: Numba loads cached code lazily
 
-from . import transforms  # noqa: E402
-from .errors import LuxelError  # noqa: E402
-from .geometry import Mesh, primitives  # noqa: E402
-from .image import Frame  # noqa: E402
-from .render import render  # noqa: E402
-from .scene.camera import Camera, OrthographicCamera  # noqa: E402
-from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight  # noqa: E402
-from .scene.materials import Material  # noqa: E402
-from .scene.scene import DrawList, Node, Scene  # noqa: E402
-from .shading.textures import Texture  # noqa: E402
+# Importing numpy, Numba and luxel's kernels makes a few hundred thousand objects that
+# all live on, so the cyclic garbage collector's passes over them while they are being
+# made are wasted start-up time: it is paused for these imports (as Mercurial's
+# util.nogc does around bulk allocation) and restored as it was.
+_collecting = _gc.isenabled()
+_gc.disable()
+try:
+    from . import transforms
+    from .errors import LuxelError
+    from .geometry import Mesh, primitives
+    from .image import Frame
+    from .render import render
+    from .scene.camera import Camera, OrthographicCamera
+    from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
+    from .scene.materials import Material
+    from .scene.scene import DrawList, Node, Scene
+    from .shading.textures import Texture
+finally:
+    if _collecting:
+        _gc.enable()
+    del _collecting
 
 __version__ = "0.1.0"
 

@@ -12,7 +12,9 @@ and no traceback. Progress goes to stderr and only when it is a terminal; stdout
 one line per written file (path, size, time).
 """
 
+import atexit
 import errno
+import gc
 import os
 import sys
 import time
@@ -45,8 +47,27 @@ def _os_message(exc):
     return f"{name}: {reason}" if name else reason
 
 
+def _skip_final_collections():
+    """Make the garbage collector leave alone every object that exists now, and (once,
+    at exit) every object left then: a short-lived process gains nothing from scanning
+    the million objects that numpy, Numba and pydantic create at import — at exit
+    CPython's final collections over them took a few tenths of a second. Objects are
+    still freed by reference counting, atexit handlers still run, and the operating
+    system takes back the memory of whatever cycles remain."""
+    gc.freeze()
+    if not getattr(_skip_final_collections, "registered", False):
+        atexit.register(gc.freeze)
+        _skip_final_collections.registered = True
+
+
 class LuxelGroup(click.Group):
     """A click group whose errors are one line each (``luxel: error: ...``, exit 2)."""
+
+    def __call__(self, *args, **kwargs):
+        """The program itself (the ``luxel`` script, ``python -m luxel``); tests that
+        invoke ``main.main`` directly keep the collector as it is."""
+        _skip_final_collections()
+        return super().__call__(*args, **kwargs)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:  # the caller handles exceptions itself
