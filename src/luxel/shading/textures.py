@@ -204,13 +204,18 @@ def sample(texels, table, n_levels, tex, filt, wrap_s, wrap_t, u, v, dudx, dvdx,
     texels: float32 (N, 4); table: int64 (n, MAX_LEVELS, 3); n_levels: int64 (n,).
     Returns (r, g, b, a).
     """
+    # Level 0 as an int64 variable, not the constant 0: Numba compiles a helper once per
+    # argument type, and a literal 0 is a type of its own (Literal[int](0)), so the
+    # constant would compile sample_bilinear and texel_fetch twice (~0.4 s of a cold
+    # start). The machine code is the same once LLVM has inlined them.
+    level0 = np.int64(0)
     if filt == FILTER_NEAREST:
-        return sample_nearest(texels, table, tex, 0, u, v, wrap_s, wrap_t)
+        return sample_nearest(texels, table, tex, level0, u, v, wrap_s, wrap_t)
     if filt != FILTER_TRILINEAR:
-        return sample_bilinear(texels, table, tex, 0, u, v, wrap_s, wrap_t)
+        return sample_bilinear(texels, table, tex, level0, u, v, wrap_s, wrap_t)
     lam = level_of_detail(table, tex, dudx, dvdx, dudy, dvdy)
     if not (lam > 0.0):
-        return sample_bilinear(texels, table, tex, 0, u, v, wrap_s, wrap_t)
+        return sample_bilinear(texels, table, tex, level0, u, v, wrap_s, wrap_t)
     last = n_levels[tex] - 1
     if lam >= last:
         return sample_bilinear(texels, table, tex, last, u, v, wrap_s, wrap_t)
