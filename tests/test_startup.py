@@ -1,5 +1,6 @@
 """Start-up: the stale-kernel check (luxel._jitcache), and what `luxel render` loads."""
 
+import inspect
 import os
 import subprocess
 import sys
@@ -25,6 +26,8 @@ def package(tmp_path, monkeypatch):
     (root / "a.py").write_text("x = 1\n")
     (root / "sub" / "b.py").write_text("y = 2\n")
     monkeypatch.setattr(_jitcache, "PACKAGE", root)
+    monkeypatch.setattr(_jitcache, "PACKAGE_PATH", str(root))
+    monkeypatch.delenv("NUMBA_CACHE_DIR", raising=False)
     monkeypatch.setattr(_jitcache, "STAMP", root / "__pycache__" / "luxel-kernels.stamp")
     _jitcache.invalidate_stale_kernels()
     for cached in ("__pycache__/a.f-1.py311.nbi", "sub/__pycache__/b.g-1.py311.1.nbc"):
@@ -90,6 +93,35 @@ def test_a_missing_stamp_deletes_the_cache(package):
     _jitcache.invalidate_stale_kernels()
     assert cache_files(package) == []
     assert _jitcache.STAMP.exists()
+
+
+def test_numba_cache_dir_is_cleaned_too(package, tmp_path, monkeypatch):
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path / "numba"))
+    files = _jitcache.source_files()
+    top, sub = _jitcache.numba_cache_folders(files)
+    assert top.name.startswith("pkg_") and sub.name.startswith("sub_")
+    _jitcache.invalidate_stale_kernels()  # a fresh NUMBA_CACHE_DIR: its stamp is written
+    assert (top / _jitcache.STAMP.name).exists()
+    sub.mkdir()
+    (sub / "b.g-1.py311.nbi").write_bytes(b"kernel")
+    _jitcache.invalidate_stale_kernels()
+    assert len(cache_files(package)) == 2 and cache_files(sub) == ["b.g-1.py311.nbi"]
+    (package / "a.py").write_text("x = 2\n")
+    _jitcache.invalidate_stale_kernels()
+    assert cache_files(package) == [] and cache_files(sub) == []
+
+
+def test_the_numba_cache_dir_folders_are_numbas_own(tmp_path, monkeypatch):
+    from numba.core import caching, config
+
+    from luxel.shading import illumination
+
+    monkeypatch.setenv("NUMBA_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(config, "CACHE_DIR", str(tmp_path))
+    func = illumination.attenuation.py_func
+    locator = caching.UserProvidedCacheLocator.from_function(func, inspect.getfile(func))
+    folders = _jitcache.numba_cache_folders(_jitcache.source_files())
+    assert Path(locator.get_cache_path()) in folders
 
 
 def test_the_real_stamp_matches_the_installed_sources():

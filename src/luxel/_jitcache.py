@@ -1,10 +1,14 @@
 """Keep Numba's on-disk cache consistent with luxel's source as a whole.
 
-Numba keys a cached kernel on its own file's timestamp only, so a kernel that inlines a
+Numba keys a cached kernel on its own source file only, so a kernel that inlines a
 function from another module (every kernel here calls shading.illumination) would keep
 stale machine code after that other module changes — an upgrade or an edit would give
 wrong pictures. So: one stamp beside the cache files, and when luxel's source differs
 from the one the stamp records, luxel's cache files are deleted and Numba recompiles.
+That is done wherever Numba keeps luxel's kernels: the package's own __pycache__
+folders and, when the environment sets NUMBA_CACHE_DIR, Numba's folders for luxel there.
+(With neither — a read-only install and no NUMBA_CACHE_DIR — Numba falls back to a
+per-user folder that this module does not clean.)
 
 The check runs at every import, so it is made cheap: the stamp holds a fingerprint of
 every source file's name, size and modification time in nanoseconds (one ``stat`` each:
@@ -21,6 +25,7 @@ import os
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
+PACKAGE_PATH = os.path.dirname(os.path.abspath(__file__))  # as imported: Numba's view of it
 STAMP = PACKAGE / "__pycache__" / "luxel-kernels.stamp"
 
 
@@ -59,25 +64,58 @@ def source_hash(files=None):
     return digest.hexdigest()
 
 
+def numba_cache_folders(files):
+    """Numba's folders for luxel's source folders under NUMBA_CACHE_DIR, the package's
+    own first; [] when it is not set. Numba names the folder of the sources in folder D
+    ``<name of D>_<SHA-1 of D's absolute path>`` (UserProvidedCacheLocator)."""
+    root = os.environ.get("NUMBA_CACHE_DIR", "")
+    if not root:
+        return []
+    package = PACKAGE_PATH
+    folders = sorted({os.path.dirname(os.path.join(package, name)) for name in files} | {package})
+    return [Path(os.path.abspath(root)) / f"{os.path.basename(d)}_{hashlib.sha1(d.encode()).hexdigest()}"
+            for d in folders]
+
+
+def _stale_files(folders):
+    if folders is None:  # the package itself: every __pycache__ below it
+        yield from PACKAGE.rglob("*.nbi")
+        yield from PACKAGE.rglob("*.nbc")
+        return
+    for folder in folders:
+        if folder.is_dir():
+            yield from folder.glob("*.nbi")
+            yield from folder.glob("*.nbc")
+
+
 def invalidate_stale_kernels():
-    """Delete luxel's Numba cache files when any luxel source file changed since they
-    were written. Silent when the package folder is read-only (Numba then caches
-    elsewhere, keyed the same way, and nothing can be done from here)."""
+    """Delete luxel's Numba cache files, wherever Numba keeps them (see the module notes),
+    when any luxel source file changed since they were written. Silent where a folder is
+    read-only (nothing can be done from here)."""
     try:
         files = source_files()
         fingerprint = source_fingerprint(files)
-        try:
-            recorded = STAMP.read_text().split()
-        except FileNotFoundError:
-            recorded = []
-        if recorded[:1] == [fingerprint]:
-            return
-        current = source_hash(files)
-        if recorded[-1:] != [current]:
-            for pattern in ("*.nbi", "*.nbc"):
-                for stale in PACKAGE.rglob(pattern):
-                    stale.unlink(missing_ok=True)
-        STAMP.parent.mkdir(exist_ok=True)
-        STAMP.write_text(f"{fingerprint}\n{current}\n")
     except OSError:
-        pass
+        return
+    locations = [(STAMP, None)]
+    mirrors = numba_cache_folders(files)
+    if mirrors:
+        locations.append((mirrors[0] / STAMP.name, mirrors))
+    current = None
+    for stamp, folders in locations:
+        try:
+            try:
+                recorded = stamp.read_text().split()
+            except FileNotFoundError:
+                recorded = []
+            if recorded[:1] == [fingerprint]:
+                continue
+            if current is None:
+                current = source_hash(files)
+            if recorded[-1:] != [current]:
+                for stale in list(_stale_files(folders)):
+                    stale.unlink(missing_ok=True)
+            stamp.parent.mkdir(parents=folders is not None, exist_ok=True)
+            stamp.write_text(f"{fingerprint}\n{current}\n")
+        except OSError:
+            pass
