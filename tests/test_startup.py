@@ -179,7 +179,7 @@ PROBE = textwrap.dedent("""\
     except SystemExit as exc:
         status = exc.code
     import gc
-    print(status, gc.get_freeze_count() > 0, *sorted(
+    print(status, gc.get_freeze_count() > 0, gc.get_threshold()[0], *sorted(
         m for m in ("rich", "trimesh", "PIL.PdfImagePlugin", "PIL.TiffImagePlugin")
         if m in sys.modules))
 """)
@@ -199,9 +199,9 @@ def test_render_in_a_fresh_process_loads_no_more_than_it_needs(tmp_path):
     out = tmp_path / "s.png"
     done = _luxel_process("render", scene, "--width", 16, "--height", 12, "-o", out)
     assert done.returncode == 0, done.stderr
-    # exit status 0; the collector frozen for the exit; no rich (stderr is a pipe), no
+    # exit status 0; the collector frozen and tuned; no rich (stderr is a pipe), no
     # trimesh (no mesh file), none of Pillow's rarer plugins
-    assert done.stdout.splitlines()[-1].split() == ["0", "True"]
+    assert done.stdout.splitlines()[-1].split() == ["0", "True", str(cli.GC_THRESHOLD0)]
     assert out.stat().st_size > 0
 
 

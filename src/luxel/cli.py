@@ -47,17 +47,25 @@ def _os_message(exc):
     return f"{name}: {reason}" if name else reason
 
 
-def _skip_final_collections():
-    """Make the garbage collector leave alone every object that exists now, and (once,
-    at exit) every object left then: a short-lived process gains nothing from scanning
-    the million objects that numpy, Numba and pydantic create at import — at exit
-    CPython's final collections over them took a few tenths of a second. Objects are
-    still freed by reference counting, atexit handlers still run, and the operating
-    system takes back the memory of whatever cycles remain."""
+#: The collector's first-generation threshold in the luxel process (CPython's is 700).
+GC_THRESHOLD0 = 10_000
+
+
+def _tune_collector():
+    """Garbage-collector settings for a short-lived process (the ``luxel`` command).
+
+    Every object that exists now (what numpy, Numba and pydantic made at import) and,
+    once, at exit every object left then is frozen: the collector never scans them
+    again — CPython's final collections over them took a few tenths of a second at exit.
+    The first generation collects after GC_THRESHOLD0 allocations instead of 700: a
+    first run, while Numba compiles, then spends ~0.8 s instead of ~1.4 s in the
+    collector for ~5 MB more peak memory. Objects are still freed by reference counting,
+    atexit handlers still run, and the system takes back the memory of any cycles left."""
     gc.freeze()
-    if not getattr(_skip_final_collections, "registered", False):
+    gc.set_threshold(GC_THRESHOLD0, *gc.get_threshold()[1:])
+    if not getattr(_tune_collector, "registered", False):
         atexit.register(gc.freeze)
-        _skip_final_collections.registered = True
+        _tune_collector.registered = True
 
 
 class LuxelGroup(click.Group):
@@ -66,7 +74,7 @@ class LuxelGroup(click.Group):
     def __call__(self, *args, **kwargs):
         """The program itself (the ``luxel`` script, ``python -m luxel``); tests that
         invoke ``main.main`` directly keep the collector as it is."""
-        _skip_final_collections()
+        _tune_collector()
         return super().__call__(*args, **kwargs)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
