@@ -12,17 +12,19 @@ and no traceback. Progress goes to stderr and only when it is a terminal; stdout
 one line per written file (path, size, time).
 """
 
+import atexit
 import errno
+import gc
 import os
 import sys
 import time
 from pathlib import Path
 
 import click
-from PIL import Image
 
 from . import __version__
 from .errors import LuxelError
+from .image import image_format
 from .render import MAX_SIZE, RENDERERS
 
 EXIT_USAGE = 2  # bad input of any kind: option values, scene data, unwritable output
@@ -45,8 +47,35 @@ def _os_message(exc):
     return f"{name}: {reason}" if name else reason
 
 
+#: The collector's first-generation threshold in the luxel process (CPython's is 700).
+GC_THRESHOLD0 = 10_000
+
+
+def _tune_collector():
+    """Garbage-collector settings for a short-lived process (the ``luxel`` command).
+
+    Every object that exists now (what numpy, Numba and pydantic made at import) and,
+    once, at exit every object left then is frozen: the collector never scans them
+    again — CPython's final collections over them took a few tenths of a second at exit.
+    The first generation collects after GC_THRESHOLD0 allocations instead of 700: a
+    first run, while Numba compiles, then spends ~0.8 s instead of ~1.4 s in the
+    collector for ~5 MB more peak memory. Objects are still freed by reference counting,
+    atexit handlers still run, and the system takes back the memory of any cycles left."""
+    gc.freeze()
+    gc.set_threshold(GC_THRESHOLD0, *gc.get_threshold()[1:])
+    if not getattr(_tune_collector, "registered", False):
+        atexit.register(gc.freeze)
+        _tune_collector.registered = True
+
+
 class LuxelGroup(click.Group):
     """A click group whose errors are one line each (``luxel: error: ...``, exit 2)."""
+
+    def __call__(self, *args, **kwargs):
+        """The program itself (the ``luxel`` script, ``python -m luxel``); tests that
+        invoke ``main.main`` directly keep the collector as it is."""
+        _tune_collector()
+        return super().__call__(*args, **kwargs)
 
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:  # the caller handles exceptions itself
@@ -76,8 +105,22 @@ class LuxelGroup(click.Group):
         sys.exit(rv if isinstance(rv, int) else 0)
 
 
+def _maybe_terminal():
+    """False when rich would surely find that stderr is not a terminal (so rich, tens of
+    milliseconds of imports, need not be loaded to ask): no TTY_COMPATIBLE=1, no
+    FORCE_COLOR and no tty. True means: ask rich."""
+    if os.environ.get("TTY_COMPATIBLE") == "1" or os.environ.get("FORCE_COLOR"):
+        return True
+    try:
+        return bool(sys.stderr.isatty())
+    except (AttributeError, ValueError):  # no stream, or a closed one
+        return False
+
+
 def _progress_console():
     """A rich console on stderr, or None when stderr is not a terminal (keeps logs clean)."""
+    if not _maybe_terminal():
+        return None
     from rich.console import Console
 
     console = Console(stderr=True)
@@ -89,8 +132,7 @@ def _check_output(path):
     path = Path(path)
     if not path.suffix:
         raise LuxelError(f"{path}: no file extension, so no image format (use .png, .jpg, ...)")
-    Image.init()
-    if path.suffix.lower() not in Image.registered_extensions():
+    if image_format(path.suffix) is None:
         raise LuxelError(f"{path}: unknown image format {path.suffix!r} (use .png, .jpg, ...)")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
