@@ -155,11 +155,11 @@ def test_perspective_barycentrics_recover_the_surface_point():
         assert got[3] != 0.0
 
 
-def test_perspective_barycentrics_clamp_onto_the_face_and_degenerate_faces():
+def test_perspective_barycentrics_outside_the_face_and_degenerate_faces():
     adj = (1.0, 0.0, 0.0, 0.0, 1.0, 0.0, -1.0, -1.0, 1.0)  # b = (px, py, 1 − px − py)
     np.testing.assert_allclose(perspective_barycentrics(adj, 0.2, 0.3)[:3], (0.2, 0.3, 0.5))
-    b = perspective_barycentrics(adj, -0.1, 0.5)[:3]
-    assert min(b) >= 0 and np.isclose(sum(b), 1) and b[0] == 0  # outside: onto the edge
+    # just outside the face (an edge pixel): extrapolated, as OpenGL's plane equations
+    np.testing.assert_allclose(perspective_barycentrics(adj, -0.1, 0.5)[:3], (-0.1, 0.5, 0.6))
     assert perspective_barycentrics((0.0,) * 9, 0.2, 0.3)[:3] == (1 / 3, 1 / 3, 1 / 3)
 
 

@@ -195,9 +195,9 @@ def perspective_barycentrics(adj, px, py):
     an attribute interpolates correctly as (Σ λi ai / wi) / (Σ λi / wi). Solving
     M b ∝ (px, py, 1) in clip space (homogeneous rasterization) gives the same b
     directly, and stays valid for faces that cross the camera plane (clipped faces).
-    A pixel centre that the snapped edges cover but the exact face does not (a sliver,
-    an edge pixel) gets its barycentrics clamped onto the face; a face seen exactly
-    edge-on gets its centroid.
+    A pixel centre that the snapped edges cover just outside the exact face (an edge
+    pixel, a sliver) extrapolates, as OpenGL's plane equations do; a face seen exactly
+    edge-on (s = 0) gets its centroid.
     """
     s0 = adj[0] * px + adj[1] * py + adj[2]
     s1 = adj[3] * px + adj[4] * py + adj[5]
@@ -205,14 +205,7 @@ def perspective_barycentrics(adj, px, py):
     s = s0 + s1 + s2
     if s == 0.0:
         return 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, s
-    b0, b1, b2 = s0 / s, s1 / s, s2 / s
-    if b0 < 0.0 or b1 < 0.0 or b2 < 0.0:
-        b0, b1, b2 = max(b0, 0.0), max(b1, 0.0), max(b2, 0.0)
-        total = b0 + b1 + b2
-        if not total > 0.0:
-            return 1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, s
-        b0, b1, b2 = b0 / total, b1 / total, b2 / total
-    return b0, b1, b2, s
+    return s0 / s, s1 / s, s2 / s, s
 
 
 @njit(cache=True)
