@@ -295,7 +295,8 @@ def power_batch(x, exponent):
             result[i] = result[i] * x[i] if bits[i] & bit else result[i]
             x[i] = x[i] * x[i]
         bit <<= 1
-    x[:] = result
+    for i in range(x.shape[0]):  # (an explicit loop: a slice assignment compiles slowly)
+        x[i] = result[i]
 
 
 @njit(cache=True, error_model="numpy")
