@@ -47,7 +47,7 @@ def setup_triangles(fixed, tris, skip, width, height, cull):
     """
     n = tris.shape[0]
     order = np.zeros(n, np.int8)
-    box = np.zeros((n, 4), np.int32)
+    box = np.empty((n, 4), np.int32)  # read only where order != SKIP
     half = SUBPIXEL // 2
     for t in prange(n):
         if skip[t]:
@@ -142,7 +142,7 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
     return texel[3] < 0.5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # called per triangle: no call overhead
 def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, height,
                         face_id, depth, coverage, cutout, alpha_test):
     """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
