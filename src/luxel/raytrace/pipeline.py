@@ -8,6 +8,7 @@ import weakref
 
 import numpy as np
 
+from ..shading.illumination import MAT_TRANSPARENCY
 from ..shading.textures import pack_textures
 from .bvh import build_bvh
 from .trace import render_rows
@@ -102,8 +103,13 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
         spread, width0 = 0.0, camera.height / height
     else:
         spread, width0 = 2.0 * math.tan(camera.fovy / 2.0) / height, 0.0
+    # Two facts that let shadow rays take shortcuts (trace.transmission): no texel can be
+    # cut out, and no triangle lets light through.
+    see_through = bool(has_alpha.any())
+    kt = draw.materials[:, MAT_TRANSPARENCY:MAT_TRANSPARENCY + 3]
+    opaque_triangles = not (kt != 0.0).any(axis=1)[geometry[10]].any()
     options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), eps, spread,
-               width0)
+               width0, see_through, bool(opaque_triangles))
     color = np.zeros((height, width, 3), np.float32)
     depth = np.ones((height, width), np.float32)
     face_id = np.full((height, width), -1, np.int32)

@@ -28,7 +28,8 @@ from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_T
                                     incidence, material_uv, modulate)
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, reflect, refract, sub
-from .bvh import STACK_SIZE, closest_hit_stack
+from .borrow import borrow
+from .bvh import STACK_SIZE, any_hit_stack, closest_hit_stack
 from .intersect import ray_sphere
 
 MISS = 0
@@ -41,7 +42,11 @@ SHADOW_STEPS = 32   # transparent surfaces one shadow ray may cross
 ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
 
 
-@njit(cache=True)
+# Per-ray helpers that take the whole geometry tuple (16 arrays) are inlined: Numba passes
+# an array as ~9 separate words, so a call would copy ~140 words each time — measured,
+# that copying was a third of a glass-sphere pixel's time.
+
+@njit(cache=True, inline="always")
 def nearest_hit(o, d, tmin, tmax, geometry, scratch):
     """The closest surface along o + t d, tmin < t < tmax → (t, kind, index, b1, b2).
     scratch: the BVH traversal stacks (int32 (STACK_SIZE,), float64 (STACK_SIZE,))."""
@@ -58,14 +63,40 @@ def nearest_hit(o, d, tmin, tmax, geometry, scratch):
     return t, kind, index, b1, b2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def material_of(kind, index, geometry):
+    """The material index of a (TRIANGLE or SPHERE) hit."""
+    return geometry[14][index] if kind == SPHERE else geometry[10][index]
+
+
+@njit(cache=True, inline="always")
 def surface(kind, index, b1, b2, P, geometry):
-    """At hit point P: (geometric normal, shading normal, material index, u, v)."""
-    _, _, _, _, _, _, positions, normals, uvs, faces, face_material, face_flat, centres, radii, \
-        sphere_material, sphere_frame = geometry
+    """At hit point P: (geometric normal, shading normal, material index)."""
+    _, _, _, _, _, _, positions, normals, _, faces, face_material, face_flat, centres, _, \
+        sphere_material, _ = geometry
     if kind == SPHERE:
-        c = (centres[index, 0], centres[index, 1], centres[index, 2])
-        n = normalize(sub(P, c))
+        n = normalize(sub(P, (centres[index, 0], centres[index, 1], centres[index, 2])))
+        return n, n, sphere_material[index]
+    i, j, k = faces[index, 0], faces[index, 1], faces[index, 2]
+    a = (positions[i, 0], positions[i, 1], positions[i, 2])
+    b = (positions[j, 0], positions[j, 1], positions[j, 2])
+    c = (positions[k, 0], positions[k, 1], positions[k, 2])
+    ng = normalize(cross(sub(b, a), sub(c, a)))
+    if face_flat[index]:
+        return ng, ng, face_material[index]
+    b0 = 1.0 - b1 - b2
+    n = normalize((b0 * normals[i, 0] + b1 * normals[j, 0] + b2 * normals[k, 0],
+                   b0 * normals[i, 1] + b1 * normals[j, 1] + b2 * normals[k, 1],
+                   b0 * normals[i, 2] + b1 * normals[j, 2] + b2 * normals[k, 2]))
+    return ng, n, face_material[index]
+
+
+@njit(cache=True)
+def surface_uv(kind, index, b1, b2, P, geometry):
+    """The (u, v) of the surface at hit point P (only textured materials need it)."""
+    _, _, _, _, _, _, _, _, uvs, faces, _, _, centres, _, _, sphere_frame = geometry
+    if kind == SPHERE:
+        n = normalize(sub(P, (centres[index, 0], centres[index, 1], centres[index, 2])))
         # Local coordinates of the primitive, for its (u, v) (geometry.primitives.sphere).
         f = sphere_frame[index]
         x = f[0] * n[0] + f[3] * n[1] + f[6] * n[2]
@@ -73,51 +104,50 @@ def surface(kind, index, b1, b2, P, geometry):
         z = f[2] * n[0] + f[5] * n[1] + f[8] * n[2]
         u = 0.5 + math.atan2(x, z) / (2.0 * math.pi)
         v = 0.5 + math.asin(min(max(y, -1.0), 1.0)) / math.pi
-        return n, n, sphere_material[index], u, v
+        return u, v
     i, j, k = faces[index, 0], faces[index, 1], faces[index, 2]
-    a = (positions[i, 0], positions[i, 1], positions[i, 2])
-    b = (positions[j, 0], positions[j, 1], positions[j, 2])
-    c = (positions[k, 0], positions[k, 1], positions[k, 2])
-    ng = normalize(cross(sub(b, a), sub(c, a)))
     b0 = 1.0 - b1 - b2
-    if face_flat[index]:
-        n = ng
-    else:
-        n = normalize((b0 * normals[i, 0] + b1 * normals[j, 0] + b2 * normals[k, 0],
-                       b0 * normals[i, 1] + b1 * normals[j, 1] + b2 * normals[k, 1],
-                       b0 * normals[i, 2] + b1 * normals[j, 2] + b2 * normals[k, 2]))
-    u = b0 * uvs[i, 0] + b1 * uvs[j, 0] + b2 * uvs[k, 0]
-    v = b0 * uvs[i, 1] + b1 * uvs[j, 1] + b2 * uvs[k, 1]
-    return ng, n, face_material[index], u, v
+    return (b0 * uvs[i, 0] + b1 * uvs[j, 0] + b2 * uvs[k, 0],
+            b0 * uvs[i, 1] + b1 * uvs[j, 1] + b2 * uvs[k, 1])
+
+
+@njit(cache=True, inline="always")
+def visible_hit(o, d, tmin, tmax, geometry, scratch, materials, textures, see_through):
+    """``nearest_hit`` that looks through cut-out texels (alpha < 0.5, SPEC §5), as the
+    rasterizer's alpha test does: such a hit is skipped and the search goes on beyond it.
+    textures = (texels, table, n_levels, has_alpha (n_textures,) bool); see_through:
+    whether any texture has alpha at all (if not, the nearest hit is the visible one)."""
+    hit = nearest_hit(o, d, tmin, tmax, geometry, scratch)
+    if not see_through or hit[1] == MISS:
+        return hit
+    return _beyond_cut_outs(o, d, tmax, geometry, scratch, materials, textures, hit)
 
 
 @njit(cache=True)
-def visible_hit(o, d, tmin, tmax, geometry, scratch, materials, textures):
-    """``nearest_hit`` that looks through cut-out texels (alpha < 0.5, SPEC §5), as the
-    rasterizer's alpha test does: such a hit is skipped and the search goes on beyond it.
-    textures = (texels, table, n_levels, has_alpha (n_textures,) bool)."""
+def _beyond_cut_outs(o, d, tmax, geometry, scratch, materials, textures, hit):
+    """`visible_hit`'s search from its first hit on: skip hits on cut-out texels."""
     texels, table, n_levels, has_alpha = textures
     for _ in range(SHADOW_STEPS):
-        t, kind, index, b1, b2 = nearest_hit(o, d, tmin, tmax, geometry, scratch)
+        t, kind, index, b1, b2 = hit
         if kind == MISS:
-            return t, kind, index, b1, b2
-        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
-        _, _, m, u, v = surface(kind, index, b1, b2, P, geometry)
-        material = materials[m]
+            return hit
+        material = materials[material_of(kind, index, geometry)]
         tex = int(material[MAT_TEXTURE])
         if tex < 0 or not has_alpha[tex]:
-            return t, kind, index, b1, b2
+            return hit
+        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+        u, v = surface_uv(kind, index, b1, b2, P, geometry)
         tu, tv = material_uv(material, u, v)
         alpha = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
                        int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), tu, tv,
                        0.0, 0.0, 0.0, 0.0)[3]
         if alpha >= 0.5:
-            return t, kind, index, b1, b2
-        tmin = t  # cut out: look further along the same ray
+            return hit
+        hit = nearest_hit(o, d, t, tmax, geometry, scratch)  # cut out: look further along
     return math.inf, MISS, -1, 0.0, 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def footprint(kind, index, P, geometry, material, cone, cos_incidence):
     """ρ of SPEC §5's trilinear level of detail, from a ray cone (Akenine-Möller et al.,
     2019) instead of screen-space derivatives: texels per world unit × the cone's width
@@ -167,30 +197,72 @@ def _offset(P, n, eps):
 
 
 @njit(cache=True)
-def transmission(P, light, geometry, materials, textures, eps, scratch):
+def _filtered(light, material):
+    """light (r, g, b) after crossing a surface of material (a packed row): times its kt."""
+    return (light[0] * material[MAT_TRANSPARENCY], light[1] * material[MAT_TRANSPARENCY + 1],
+            light[2] * material[MAT_TRANSPARENCY + 2])
+
+
+@njit(cache=True, inline="always")
+def transmission(P, light, geometry, materials, textures, eps, scratch, see_through,
+                 opaque_triangles):
     """How much of ``light`` reaches P, per channel: 1 unblocked, 0 behind an opaque
     surface, and the product of the kt of every transparent surface crossed (shadow rays
-    are not bent, SPEC §6)."""
+    are not bent, SPEC §6). opaque_triangles: every triangle's kt is 0 (then, without
+    cut-out texels, `_through_spheres` answers the same faster)."""
     L, dist, factor = incidence(light, P)
     if factor == 0.0:
         return (0.0, 0.0, 0.0)
-    tr, tg, tb = 1.0, 1.0, 1.0
+    if opaque_triangles and not see_through:
+        return _through_spheres(P, L, dist, geometry, materials, eps, scratch[0])
+    light_left = (1.0, 1.0, 1.0)  # per channel
     o = P
     remaining = dist
     for _ in range(SHADOW_STEPS):
         t, kind, index, b1, b2 = visible_hit(o, L, eps, remaining, geometry, scratch, materials,
-                                             textures)
+                                             textures, see_through)
         if kind == MISS:
-            return (tr, tg, tb)
-        H = (o[0] + t * L[0], o[1] + t * L[1], o[2] + t * L[2])
-        m = surface(kind, index, b1, b2, H, geometry)[2]
-        tr *= materials[m, MAT_TRANSPARENCY]
-        tg *= materials[m, MAT_TRANSPARENCY + 1]
-        tb *= materials[m, MAT_TRANSPARENCY + 2]
-        if tr == 0.0 and tg == 0.0 and tb == 0.0:
-            return (0.0, 0.0, 0.0)
-        o = H
+            return light_left
+        light_left = _filtered(light_left, materials[material_of(kind, index, geometry)])
+        if light_left == (0.0, 0.0, 0.0):
+            return light_left
+        o = (o[0] + t * L[0], o[1] + t * L[1], o[2] + t * L[2])
         remaining -= t
+    return (0.0, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always")
+def _through_spheres(P, L, dist, geometry, materials, eps, stack):
+    """`transmission`'s walk from P towards a light at distance dist along L when every
+    triangle is opaque and nothing is cut out: the same steps and the same answer, but a
+    triangle anywhere before the next sphere ends it — found by an any-hit BVH query,
+    which stops at the first triangle, where the general walk needs the nearest.
+
+    A step of the general walk takes the nearest hit in (eps, remaining); spheres lose
+    ties to triangles there (`nearest_hit`), so a triangle ends the walk exactly when
+    one lies at t <= t_sphere (t < remaining with no sphere ahead)."""
+    lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, sphere_material, _ = \
+        geometry
+    light_left = (1.0, 1.0, 1.0)  # per channel
+    o = P
+    remaining = dist
+    for _ in range(SHADOW_STEPS):
+        ts = remaining
+        s = -1
+        for k in range(radii.shape[0]):  # the nearest sphere ahead (the first on ties)
+            t = ray_sphere(o, L, (centres[k, 0], centres[k, 1], centres[k, 2]), radii[k], eps, ts)
+            if t < ts:
+                ts, s = t, k
+        bound = np.nextafter(ts, math.inf) if s >= 0 else remaining  # t < bound: t <= ts
+        if any_hit_stack(lo, hi, first, count, order, tri, o, L, eps, bound, stack):
+            return (0.0, 0.0, 0.0)
+        if s < 0:
+            return light_left
+        light_left = _filtered(light_left, materials[sphere_material[s]])
+        if light_left == (0.0, 0.0, 0.0):
+            return light_left
+        o = (o[0] + ts * L[0], o[1] + ts * L[1], o[2] + ts * L[2])
+        remaining -= ts
     return (0.0, 0.0, 0.0)
 
 
@@ -219,13 +291,15 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
           stack, visibility, scratch):
     """The colour seen along one primary ray, and what it hit first (t, face id).
 
-    options = (max_depth, specular_model, shadows, fresnel, eps, spread, width0) — spread
-    and width0 describe the ray cone of a pixel (radians per unit distance, world width at
-    the eye); textures = (texels, table, n_levels, has_alpha); stack float64 (STACK,
+    options = (max_depth, specular_model, shadows, fresnel, eps, spread, width0, see_through,
+    opaque_triangles) — spread and width0 describe the ray cone of a pixel (radians per
+    unit distance, world width at the eye), see_through: some texture has alpha (cut-outs
+    are possible), opaque_triangles: every triangle's kt is 0; textures = (texels, table, n_levels, has_alpha); stack float64 (STACK,
     STACK_FIELDS), visibility float64 (n_lights, 3) and
     scratch (the BVH stacks) are scratch space.
     """
-    max_depth, specular_model, shadows, fresnel, eps, spread, width0 = options
+    max_depth, specular_model, shadows, fresnel, eps, spread, width0, see_through, \
+        opaque_triangles = options
     texels, table, n_levels, _ = textures
     r = g = b = 0.0
     first_t = math.inf
@@ -239,7 +313,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         depth = int(stack[sp, 9])
         cone = stack[sp, 12]
         t, kind, index, b1, b2 = visible_hit(o, d, stack[sp, 10], stack[sp, 11], geometry,
-                                             scratch, materials, textures)
+                                             scratch, materials, textures, see_through)
         if depth == 0:
             first_t = t
             first_id = index if kind == TRIANGLE else (ANALYTIC_ID if kind == SPHERE else -1)
@@ -249,7 +323,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
             b += w[2] * background[2]
             continue
         P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
-        ng, n, m, u, v = surface(kind, index, b1, b2, P, geometry)
+        ng, n, m = surface(kind, index, b1, b2, P, geometry)
         entering, ng, n = _orient(d, ng, n)
         material = materials[m]
         D = normalize(d)
@@ -257,7 +331,8 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         outside = _offset(P, ng, eps)  # the side the ray came from
         for li in range(lights.shape[0]):
             if shadows:
-                s = transmission(outside, lights[li], geometry, materials, textures, eps, scratch)
+                s = transmission(outside, lights[li], geometry, materials, textures, eps, scratch,
+                                 see_through, opaque_triangles)
                 visibility[li, 0], visibility[li, 1], visibility[li, 2] = s
             else:
                 visibility[li, 0] = visibility[li, 1] = visibility[li, 2] = 1.0
@@ -266,6 +341,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         tex = int(material[MAT_TEXTURE])
         cone += spread * t * math.sqrt(dot(d, d))  # the pixel's footprint width at P
         if tex >= 0:
+            u, v = surface_uv(kind, index, b1, b2, P, geometry)
             tu, tv = material_uv(material, u, v)
             rho = footprint(kind, index, P, geometry, material, cone, abs(dot(D, n)))
             texel = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
@@ -348,42 +424,60 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
     face_id int32 (H, W)."""
     for row in prange(row0, row1):
-        stack = np.empty((STACK, STACK_FIELDS))
-        visibility = np.ones((lights.shape[0], 3))
-        scratch = (np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
-        j = height - 1 - row  # window y from the bottom
-        for i in range(width):
-            r = g = b = 0.0
-            for sy in range(samples):
-                for sx in range(samples):
-                    if samples == 1:
-                        fx = fy = 0.5
-                    else:
-                        k = sy * samples + sx
-                        fx = (sx + _jitter(i, j, 2 * k)) / samples
-                        fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
-                    o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
-                    c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
-                                      background, textures, options, stack, visibility, scratch)
-                    r += min(max(c[0], 0.0), 1.0)
-                    g += min(max(c[1], 0.0), 1.0)
-                    b += min(max(c[2], 0.0), 1.0)
-                    if sx == 0 and sy == 0:
-                        o, d, tmin, tmax = primary_ray(camera, i + 0.5, j + 0.5, width, height)
-                        if samples != 1:
-                            c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights,
-                                              ambient, background, textures,
-                                              (0, options[1], False, False, options[4],
-                                               options[5], options[6]), stack,
-                                              visibility, scratch)
-                        face_id[row, i] = fid
-                        if fid != -1:
-                            P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
-                            M = view_projection
-                            cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
-                            cw = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
-                            depth[row, i] = 0.5 * (cz / cw + 1.0)
-            n = samples * samples
-            color[row, i, 0] = r / n
-            color[row, i, 1] = g / n
-            color[row, i, 2] = b / n
+        work = (np.empty((STACK, STACK_FIELDS)), np.ones((lights.shape[0], 3)),
+                np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
+        trace_row(row, width, height, samples, (camera, view_projection, geometry, materials,
+                                                lights, ambient, background, textures),
+                  work, options, color, depth, face_id)
+
+
+@njit(cache=True)
+def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id):
+    """One image row of `render_rows`. scene = (camera, view_projection, geometry,
+    materials, lights, ambient, background, textures), render_rows' arguments; work =
+    this thread's scratch: (ray stack float64 (STACK, STACK_FIELDS), light visibility
+    float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,), float64 (STACK_SIZE,))."""
+    # Everything as uncounted views (borrow.py; our caller keeps the arrays alive): the
+    # per-ray calls would otherwise spend a quarter of their time on atomic reference
+    # counts of these ~30 arrays.
+    camera, view_projection, geometry, materials, lights, ambient, background, textures = \
+        borrow(scene)
+    stack, visibility, nodes, entries = borrow(work)
+    scratch = (nodes, entries)
+    j = height - 1 - row  # window y from the bottom
+    for i in range(width):
+        r = g = b = 0.0
+        for sy in range(samples):
+            for sx in range(samples):
+                if samples == 1:
+                    fx = fy = 0.5
+                else:
+                    k = sy * samples + sx
+                    fx = (sx + _jitter(i, j, 2 * k)) / samples
+                    fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
+                o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
+                c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
+                                  background, textures, options, stack, visibility, scratch)
+                r += min(max(c[0], 0.0), 1.0)
+                g += min(max(c[1], 0.0), 1.0)
+                b += min(max(c[2], 0.0), 1.0)
+                if sx == 0 and sy == 0:
+                    o, d, tmin, tmax = primary_ray(camera, i + 0.5, j + 0.5, width, height)
+                    if samples != 1:
+                        c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights,
+                                          ambient, background, textures,
+                                          (0, options[1], False, False, options[4],
+                                           options[5], options[6], options[7], options[8]),
+                                          stack,
+                                          visibility, scratch)
+                    face_id[row, i] = fid
+                    if fid != -1:
+                        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+                        M = view_projection
+                        cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
+                        cw = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
+                        depth[row, i] = 0.5 * (cz / cw + 1.0)
+        n = samples * samples
+        color[row, i, 0] = r / n
+        color[row, i, 1] = g / n
+        color[row, i, 2] = b / n
