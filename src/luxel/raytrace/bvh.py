@@ -452,7 +452,7 @@ def closest_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax):
                              stack, stack_t)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per ray: no call, no argument copy
 def closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack, stack_t):
     """`closest_hit` with caller-provided traversal stacks, int32 (STACK_SIZE,) for node
     indices and float64 (STACK_SIZE,) for their entry distances (scratch: their contents
@@ -528,7 +528,7 @@ def any_hit(lo, hi, first, count, order, tri, o, d, tmin, tmax):
     return any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per ray: no call, no argument copy
 def any_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax, stack):
     """`any_hit` with a caller-provided int32 (STACK_SIZE,) traversal stack (scratch)."""
     if lo.shape[0] == 0:

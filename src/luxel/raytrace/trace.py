@@ -286,7 +286,7 @@ def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
     return sp + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # one call site (trace_row); a call copied ~230 words
 def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, textures, options,
           stack, visibility, scratch):
     """The colour seen along one primary ray, and what it hit first (t, face id).
@@ -445,39 +445,41 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
     stack, visibility, nodes, entries = borrow(work)
     scratch = (nodes, entries)
     j = height - 1 - row  # window y from the bottom
+    n = samples * samples
+    # With several samples, one more ray through the pixel centre (depth 0, no shadows)
+    # gives the pixel's depth and face id; with one, its only ray does.
+    rays = n + 1 if samples != 1 else 1
+    centre_options = (0, options[1], False, False, options[4], options[5], options[6],
+                      options[7], options[8])
     for i in range(width):
         r = g = b = 0.0
-        for sy in range(samples):
-            for sx in range(samples):
+        for k in range(rays):  # one call site for trace, which is inlined
+            if k == n:
+                fx = fy = 0.5
+                ray_options = centre_options
+            else:
+                ray_options = options
                 if samples == 1:
                     fx = fy = 0.5
                 else:
-                    k = sy * samples + sx
+                    sy, sx = divmod(k, samples)
                     fx = (sx + _jitter(i, j, 2 * k)) / samples
                     fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
-                o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
-                c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
-                                  background, textures, options, stack, visibility, scratch)
+            o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
+            c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
+                              background, textures, ray_options, stack, visibility, scratch)
+            if k < n:
                 r += min(max(c[0], 0.0), 1.0)
                 g += min(max(c[1], 0.0), 1.0)
                 b += min(max(c[2], 0.0), 1.0)
-                if sx == 0 and sy == 0:
-                    o, d, tmin, tmax = primary_ray(camera, i + 0.5, j + 0.5, width, height)
-                    if samples != 1:
-                        c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights,
-                                          ambient, background, textures,
-                                          (0, options[1], False, False, options[4],
-                                           options[5], options[6], options[7], options[8]),
-                                          stack,
-                                          visibility, scratch)
-                    face_id[row, i] = fid
-                    if fid != -1:
-                        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
-                        M = view_projection
-                        cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
-                        cw = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
-                        depth[row, i] = 0.5 * (cz / cw + 1.0)
-        n = samples * samples
+            if k == rays - 1:  # the pixel centre's ray
+                face_id[row, i] = fid
+                if fid != -1:
+                    P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+                    M = view_projection
+                    cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
+                    cw = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
+                    depth[row, i] = 0.5 * (cz / cw + 1.0)
         color[row, i, 0] = r / n
         color[row, i, 1] = g / n
         color[row, i, 2] = b / n
