@@ -6,6 +6,7 @@
 import math
 import weakref
 
+import numba
 import numpy as np
 
 from ..shading.illumination import MAT_TRANSPARENCY
@@ -128,7 +129,8 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     for k in range(len(bands) - 1):
         render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
                     geometry, draw.materials, draw.lights, draw.ambient, background,
-                    (texels, table, n_levels, has_alpha), options, color, depth, face_id)
+                    (texels, table, n_levels, has_alpha), options, color, depth, face_id,
+                    numba.get_num_threads())
         if progress is not None:
             progress(bands[k + 1], height)
     hit = face_id >= 0

@@ -417,18 +417,26 @@ def primary_ray(camera, sx, sy, width, height):
 
 @njit(cache=True, parallel=True)
 def render_rows(row0, row1, width, height, samples, camera, view_projection, geometry, materials,
-                lights, ambient, background, textures, options, color, depth, face_id):
+                lights, ambient, background, textures, options, color, depth, face_id,
+                n_threads):
     """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
     jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
     color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
-    face_id int32 (H, W)."""
-    for row in prange(row0, row1):
+    face_id int32 (H, W). n_threads: numba's thread count, passed in (calling
+    numba.get_num_threads here would keep this function out of the on-disk cache)."""
+    # One task per thread, each tracing every n_threads-th row: neighbouring rows cost
+    # about the same, so the threads finish together (a contiguous split of the band can
+    # give one thread all the rows through a glass sphere and the other plain floor).
+    tasks = max(min(n_threads, row1 - row0), 1)
+    for task in prange(tasks):
         work = (np.empty((STACK, STACK_FIELDS)), np.ones((lights.shape[0], 3)),
                 np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
-        trace_row(row, width, height, samples, (camera, view_projection, geometry, materials,
-                                                lights, ambient, background, textures),
-                  work, options, color, depth, face_id)
+        for row in range(row0 + task, row1, tasks):
+            trace_row(row, width, height, samples, (camera, view_projection, geometry,
+                                                    materials, lights, ambient, background,
+                                                    textures),
+                      work, options, color, depth, face_id)
 
 
 @njit(cache=True)
