@@ -127,9 +127,11 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     face = np.full((height, width), -1, np.int32)
     depth = np.ones((height, width), np.float32)
     coverage = np.zeros((height, width), np.int32)
+    texels, table, n_levels, has_alpha = textures
+    cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
                     n_faces, source, face, depth, coverage, tri_material, materials, uv,
-                    *textures)
+                    cutouts, table, n_levels, has_alpha)
     return Fragments(face, depth, coverage)
 
 
@@ -150,6 +152,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
                                       *lighting)
             slot = slots(vertices, len(draw.positions))
     texels, table, n_levels, _ = textures
+    texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     return shade_fragments(mode, fragments.face, draw.faces, draw.positions, draw.normals,
                            draw.uvs, clip, draw.face_material, draw.materials, draw.lights,
                            draw.ambient, camera, specular_model, colours, slot, texels, table,

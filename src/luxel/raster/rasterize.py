@@ -144,7 +144,8 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
 
 @njit(cache=True, inline="always")  # called per triangle: no call overhead
 def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, height,
-                        face_id, depth, coverage, cutout, alpha_test):
+                        face_id, depth, coverage, material, uv, texels, table, n_levels,
+                        alpha_test):
     """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
     [bx0, bx1] x [by0, by1] (y up); with ``alpha_test``, fragments whose texel alpha is
     below 0.5 are discarded."""
@@ -198,15 +199,18 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
         for i in range(bx0, bx1 + 1):
             if (e0 | e1 | e2) >= 0:  # all three non-negative: covered
                 xc = i + 0.5
-                if alpha_test:
-                    l0 = a0 * xc + b0 * yc + c0
-                    l1 = a1 * xc + b1 * yc + c1
-                    if _cut_out(cutout, i0, i1, i2, l0, l1, 1.0 - l0 - l1, q0, q1, q2,
-                                a0, a1, b0, b1):
-                        e0 += e0_dx
-                        e1 += e1_dx
-                        e2 += e2_dx
-                        continue
+                # texels is None when no texture of the frame has alpha: then the alpha
+                # test is not even compiled.
+                if texels is not None:
+                    if alpha_test:
+                        l0 = a0 * xc + b0 * yc + c0
+                        l1 = a1 * xc + b1 * yc + c1
+                        if _cut_out((material, uv, texels, table, n_levels), i0, i1, i2,
+                                    l0, l1, 1.0 - l0 - l1, q0, q1, q2, a0, a1, b0, b1):
+                            e0 += e0_dx
+                            e1 += e1_dx
+                            e2 += e2_dx
+                            continue
                 coverage[row, i] += 1
                 z = np.float32(zx * xc + z_row)
                 if z < depth[row, i]:
@@ -248,5 +252,5 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
             _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
                                 max(box[t, 0], tx0), max(box[t, 1], ty0),
                                 min(box[t, 2], tx1), min(box[t, 3], ty1), height,
-                                face_id, depth, coverage,
-                                (material, uv, texels, table, n_levels), alpha_test)
+                                face_id, depth, coverage, material, uv, texels, table,
+                                n_levels, alpha_test)

@@ -264,8 +264,9 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
     """float32 (H, W, 3) colours in [0, 1] of the fragment buffer face (H, W), in ``mode``.
 
     colours (n, 6) hold base and extra per visible face (flat) or vertex (Gouraud), face
-    or vertex i at row slot[i]; clip (V, 4) are the vertices' clip coordinates, from which
-    each pixel's perspective-correct barycentrics are recovered (perspective_barycentrics).
+    or vertex i at row slot[i]; texels is None for a frame without textures; clip (V, 4)
+    are the vertices' clip coordinates, from which each pixel's perspective-correct
+    barycentrics are recovered (perspective_barycentrics).
 
     BLOCK_ROWS rows at a time, in three steps: the block's fragments and their
     barycentrics; base and extra of eq. (26) for all of them at once (Phong:
@@ -331,15 +332,15 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
             r, c, f = row[k], column[k], frag_face[k]
             lo = (base[0, k], base[1, k], base[2, k])
             hi = (extra[0, k], extra[1, k], extra[2, k])
-            if materials[frag_material[k], MAT_TEXTURE] >= 0:
-                material = materials[frag_material[k]]
-                adj = face_adjugate(clip, faces, f)
-                b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0,
-                                                         2.0 * (H - r - 0.5) / H - 1.0)
-                texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
-                                   table, n_levels, screen)
-                col = _clamp01(modulate(texel, lo, hi))
-            else:
-                col = _clamp01((lo[0] + hi[0], lo[1] + hi[1], lo[2] + hi[2]))
+            col = _clamp01((lo[0] + hi[0], lo[1] + hi[1], lo[2] + hi[2]))
+            if texels is not None:  # None: a frame without textures (compiled out)
+                if materials[frag_material[k], MAT_TEXTURE] >= 0:
+                    material = materials[frag_material[k]]
+                    adj = face_adjugate(clip, faces, f)
+                    b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0,
+                                                             2.0 * (H - r - 0.5) / H - 1.0)
+                    texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
+                                       table, n_levels, screen)
+                    col = _clamp01(modulate(texel, lo, hi))
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
     return color
