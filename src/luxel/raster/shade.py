@@ -117,6 +117,18 @@ def face_points(ids, faces, positions):
 
 
 @njit(cache=True, parallel=True)
+def vertex_points(vertices, positions, normals):
+    """Each vertex of ``vertices``: its position and normal, float64 (3, m) each."""
+    m = vertices.shape[0]
+    P, N = np.empty((3, m)), np.empty((3, m))
+    for j in prange(m):
+        v = vertices[j]
+        for k in range(3):
+            P[k, j], N[k, j] = positions[v, k], normals[v, k]
+    return P, N
+
+
+@njit(cache=True, parallel=True)
 def light_points(P, N, material, materials, lights, ambient, camera, specular_model):
     """float64 (n, 6): base and extra of eq. (26) (see _store_parts) at points P with unit
     normals N, float64 (3, n) each, and materials int32 (n,) — in parallel batches of
@@ -154,8 +166,7 @@ def gouraud_colours(vertices, vertex_material, positions, normals, materials, li
                     camera, specular_model):
     """float64 (m, 6): base and extra of eq. (26) at each vertex of ``vertices``, with its
     vertex normal (see _store_parts)."""
-    P = np.ascontiguousarray(positions[vertices].T)
-    N = np.ascontiguousarray(normals[vertices].T)
+    P, N = vertex_points(vertices, positions, normals)
     return light_points(P, N, vertex_material, materials, lights, ambient, camera,
                         specular_model)
 
@@ -321,12 +332,10 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
                 f = frag_face[k]
                 i, j, l = slot[faces[f, 0]], slot[faces[f, 1]], slot[faces[f, 2]]
                 b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
-                for ch in range(6):
-                    value = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
-                    if ch < 3:
-                        base[ch, k] = value
-                    else:
-                        extra[ch - 3, k] = value
+                for ch in range(3):
+                    base[ch, k] = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
+                    extra[ch, k] = (b0 * colours[i, 3 + ch] + b1 * colours[j, 3 + ch]
+                                    + b2 * colours[l, 3 + ch])
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]
