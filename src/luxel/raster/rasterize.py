@@ -21,6 +21,8 @@ barycentrics that shading needs are not stored: shade.py recomputes them from th
 face and the pixel (``perspective_barycentrics``), so the fragment buffer stays small.
 """
 
+import math
+
 import numpy as np
 from numba import njit, prange
 
@@ -71,6 +73,18 @@ def setup_triangles(fixed, tris, skip, width, height, cull):
         order[t] = AS_IS if area > 0 else SWAPPED
         box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
     return order, box
+
+
+@njit(cache=True)
+def scattered(n):
+    """int64 (n,): 0..n−1 in an order that scatters neighbours, for parallel loops over
+    screen regions. prange gives each thread a contiguous range of iterations and the
+    work on screen is uneven (a model in the middle, sky above), so iteration k does
+    region (k · stride) mod n — a permutation, with stride coprime to n, near n / φ."""
+    stride = max(1, int(n * 0.618)) if n > 2 else 1
+    while math.gcd(stride, n) != 1:
+        stride += 1
+    return (np.arange(n) * stride) % n
 
 
 @njit(cache=True)
@@ -238,7 +252,9 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
     the packed textures.
     """
     n_tiles = start.shape[0] - 1
-    for k in prange(n_tiles):
+    tiles = scattered(n_tiles)
+    for j in prange(n_tiles):
+        k = tiles[j]
         tx0 = (k % tiles_x) * TILE
         ty0 = (k // tiles_x) * TILE
         tx1 = min(tx0 + TILE, width) - 1

@@ -27,6 +27,7 @@ from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRA
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
+from .rasterize import scattered
 
 FLAT = 0
 GOURAUD = 1
@@ -39,7 +40,7 @@ def _row3(a, i):
     return (a[i, 0], a[i, 1], a[i, 2])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per fragment: no call, no reference counts
 def view_vector(camera, P):
     """V, unit, from P towards the viewer; camera = (eye (3), forward (3), orthographic)."""
     if camera[6] != 0.0:
@@ -171,7 +172,7 @@ def gouraud_colours(vertices, vertex_material, positions, normals, materials, li
                         specular_model)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per fragment: no call, no reference counts
 def _interpolate(values, faces, f, b0, b1, b2, first):
     """Σ bk · values[corner k of face f, first:first + 3]."""
     i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
@@ -180,7 +181,7 @@ def _interpolate(values, faces, f, b0, b1, b2, first):
             b0 * values[i, first + 2] + b1 * values[j, first + 2] + b2 * values[k, first + 2])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per fragment: no call, no reference counts
 def face_adjugate(clip, faces, f):
     """adj(M), row-major (9 values), of M = face f's clip-space (x, y, w) columns.
 
@@ -287,8 +288,9 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
     color = np.empty((H, W, 3), np.float32)
-    for block in prange((H + BLOCK_ROWS - 1) // BLOCK_ROWS):
-        top, bottom = block * BLOCK_ROWS, min(H, (block + 1) * BLOCK_ROWS)
+    blocks = scattered((H + BLOCK_ROWS - 1) // BLOCK_ROWS)
+    for b in prange(blocks.shape[0]):
+        top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         n = 0
         for r in range(top, bottom):
             for c in range(W):
