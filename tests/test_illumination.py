@@ -167,7 +167,7 @@ def test_outcodes_classify_like_a_per_face_plane_test():
     clip = RNG.normal(size=(3000, 4)) * (2, 2, 2, 1) + (0, 0, 0, 1.2)
     faces = RNG.integers(0, 3000, size=(5000, 3)).astype(np.int32)
     guard = 1.5
-    codes = clipping.outcodes(clip, guard)
+    codes = np.array([clipping.outcode(*c, guard) for c in clip], np.uint8)
     status = clipping.classify_triangles(codes, faces)
     x, y, z, w = clip.T
     inside = np.stack([z + w, w - z, guard * w + x, guard * w - x, guard * w + y,

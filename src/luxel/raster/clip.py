@@ -13,7 +13,7 @@ the original triangle's attributes through those, so clipping needs no attribute
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 INSIDE = 0
 CLIPPED = 1   # crosses a plane: cut by clip_triangles
@@ -39,29 +39,25 @@ def _plane_distance(x, y, z, w, plane, guard):
     return guard * w - y
 
 
-@njit(cache=True, parallel=True)
-def outcodes(clip, guard):
-    """uint8 (V,): bit p set when vertex v is outside plane p (near, far, then the guard
-    band). clip: float64 (V, 4). Computed once per vertex, shared by its faces."""
-    codes = np.empty(clip.shape[0], np.uint8)
-    for v in prange(clip.shape[0]):
-        x, y, z, w = clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3]
-        code = 0
-        for p in range(_N_PLANES):
-            if _plane_distance(x, y, z, w, p, guard) < 0.0:
-                code |= 1 << p
-        codes[v] = code
-    return codes
+@njit(cache=True, inline="always")
+def outcode(x, y, z, w, guard):
+    """Bit p set when clip point (x, y, z, w) is outside plane p (near, far, then the guard
+    band). Computed once per vertex (raster.pipeline's vertex stage), shared by its faces."""
+    code = 0
+    for p in range(_N_PLANES):
+        if _plane_distance(x, y, z, w, p, guard) < 0.0:
+            code |= 1 << p
+    return code
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True)  # serial: a few ns per face, and a parallel kernel costs ~0.6 s to compile
 def classify_triangles(codes, faces):
     """INSIDE / CLIPPED / OUTSIDE per face from its corners' outcodes (V,) → int8 (F,):
     outside when all three corners are outside one same plane, clipped when any corner is
     outside some plane."""
     n = faces.shape[0]
     status = np.empty(n, np.int8)
-    for f in prange(n):
+    for f in range(n):
         a, b, c = codes[faces[f, 0]], codes[faces[f, 1]], codes[faces[f, 2]]
         if a & b & c:
             status[f] = OUTSIDE

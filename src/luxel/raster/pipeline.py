@@ -43,38 +43,63 @@ class Fragments:
     coverage: np.ndarray
 
 
+def guard_band(width, height):
+    """g of the guard-band planes |x|, |y| <= g w: window coordinates then stay within
+    ±GUARD_PIXELS, so 8-bit sub-pixel edge products fit in int64."""
+    return max(1.0, GUARD_PIXELS / max(width, height) - 1.0)
+
+
+@njit(cache=True, inline="always")
+def _window(clip, v, viewport, limit, window, fixed):
+    """window[v] = (x_w, y_w, z_w, 1/w) of clip[v]; fixed[v] = x_w, y_w snapped to
+    1/SUBPIXEL pixel (clamped to ±limit: only vertices clipping discards go beyond)."""
+    w = clip[v, 3]
+    inv_w = 1.0 / w if w != 0.0 else 0.0
+    for k in range(3):
+        window[v, k] = viewport[k, k] * (clip[v, k] * inv_w) + viewport[k, 3]
+    window[v, 3] = inv_w
+    for k in range(2):
+        fixed[v, k] = np.int64(np.rint(min(max(window[v, k], -limit), limit) * SUBPIXEL))
+
+
 @njit(cache=True, parallel=True)
-def _project(positions, M):
-    clip = np.empty((positions.shape[0], 4))
-    for v in prange(positions.shape[0]):
+def _vertices(positions, M, guard, viewport, limit):
+    n = positions.shape[0]
+    clip, codes = np.empty((n, 4)), np.empty(n, np.uint8)
+    window, fixed = np.empty((n, 4)), np.empty((n, 2), np.int64)
+    for v in prange(n):
         x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
         for r in range(4):
             clip[v, r] = M[r, 0] * x + M[r, 1] * y + M[r, 2] * z + M[r, 3]
-    return clip
+        codes[v] = clipping.outcode(clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3], guard)
+        _window(clip, v, viewport, limit, window, fixed)
+    return clip, codes, window, fixed
 
 
-def vertex_stage(positions, view_projection):
-    """World positions (V, 3) → clip coordinates (V, 4): clip = P · V · p."""
-    return _project(positions, np.ascontiguousarray(view_projection, dtype=np.float64))
+def vertex_stage(positions, view_projection, width, height):
+    """World positions (V, 3) → clip coordinates (V, 4), clip = P · V · p; each vertex's
+    outcode (V,) for clipping; and already its window coordinates (viewport_stage), which
+    every vertex of a face that needs no clipping uses — one pass over the vertices."""
+    return _vertices(positions, np.ascontiguousarray(view_projection, dtype=np.float64),
+                     guard_band(width, height), T.viewport(width, height), 2.0 * GUARD_PIXELS)
 
 
-def clip_stage(clip, faces, width, height):
+def clip_stage(clip, codes, faces, width, height):
     """Cut faces that cross the near/far planes or the guard band (clip.py).
 
-    Returns (vertices (N, 4), triangles (T, 3), skip (T,), corner_bary (K, 3),
+    Returns (new vertices (K, 4), triangles (T, 3), skip (T,), corner_bary (K, 3),
     source (C,)): the original faces first (those not wholly inside are skipped), then
-    the clipped pieces, whose vertices follow the original ones.
+    the clipped pieces, whose K new vertices follow the original ones.
     """
-    guard = max(1.0, GUARD_PIXELS / max(width, height) - 1.0)
-    status = clipping.classify_triangles(clipping.outcodes(clip, guard), faces)
+    status = clipping.classify_triangles(codes, faces)
     skip = status != clipping.INSIDE
     if not skip.any():
-        return clip, faces, skip, np.zeros((0, 3)), np.zeros(0, np.int32)
-    new_vertices, corner_bary, pieces, source = clipping.clip_triangles(clip, faces, status, guard)
-    vertices = np.concatenate([clip, new_vertices])
+        return np.zeros((0, 4)), faces, skip, np.zeros((0, 3)), np.zeros(0, np.int32)
+    new_vertices, corner_bary, pieces, source = clipping.clip_triangles(
+        clip, faces, status, guard_band(width, height))
     triangles = np.concatenate([faces, pieces + np.int32(len(clip))])
     skip = np.concatenate([skip, np.zeros(len(pieces), np.bool_)])
-    return vertices, triangles, skip, corner_bary, source
+    return new_vertices, triangles, skip, corner_bary, source
 
 
 @njit(cache=True, parallel=True)
@@ -82,21 +107,15 @@ def _to_window(clip, viewport, limit):
     window = np.empty_like(clip)
     fixed = np.empty((clip.shape[0], 2), np.int64)
     for v in prange(clip.shape[0]):
-        w = clip[v, 3]
-        inv_w = 1.0 / w if w != 0.0 else 0.0
-        for k in range(3):
-            ndc = clip[v, k] * inv_w
-            window[v, k] = viewport[k, k] * ndc + viewport[k, 3]
-        window[v, 3] = inv_w
-        for k in range(2):
-            fixed[v, k] = np.int64(np.rint(min(max(window[v, k], -limit), limit) * SUBPIXEL))
+        _window(clip, v, viewport, limit, window, fixed)
     return window, fixed
 
 
 def viewport_stage(clip, width, height):
     """Clip (N, 4) → window (N, 4): x_w, y_w (y up), z_w in [0, 1] by ``transforms.viewport``
     after the divide by w, and 1/w (SPEC §1); plus x_w, y_w snapped to 1/SUBPIXEL of a pixel
-    as int64 (N, 2), the coordinates coverage is decided on."""
+    as int64 (N, 2), the coordinates coverage is decided on. (The vertex stage does this for
+    the mesh's own vertices; here it is done for the vertices clipping adds.)"""
     return _to_window(clip, T.viewport(width, height), 2.0 * GUARD_PIXELS)
 
 
@@ -162,9 +181,13 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
 def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background):
     """The whole pipeline for one DrawList → (color, Fragments)."""
     aspect = width / height
-    clip = vertex_stage(draw.positions, camera.projection_matrix(aspect) @ camera.view_matrix())
-    vertices, triangles, skip, corner_bary, source = clip_stage(clip, draw.faces, width, height)
-    window, fixed = viewport_stage(vertices, width, height)
+    clip, codes, window, fixed = vertex_stage(
+        draw.positions, camera.projection_matrix(aspect) @ camera.view_matrix(), width, height)
+    new_vertices, triangles, skip, corner_bary, source = clip_stage(clip, codes, draw.faces,
+                                                                    width, height)
+    if len(new_vertices):
+        new_window, new_fixed = viewport_stage(new_vertices, width, height)
+        window, fixed = np.concatenate([window, new_window]), np.concatenate([fixed, new_fixed])
     textures = pack_textures(draw.textures)
     textures += (np.array([t.has_alpha for t in draw.textures] or [False]),)
     tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
