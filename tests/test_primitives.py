@@ -1,6 +1,5 @@
 """Tests for luxel.geometry.primitives: orientation, normals, UVs, topology, measures."""
 
-import math
 
 import numpy as np
 import pytest
