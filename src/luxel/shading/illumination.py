@@ -104,20 +104,6 @@ def specular_base(N, L, V, blinn):
     return dot(N, halfway(L, V)) if blinn else dot(reflect(L, N), V)
 
 
-@njit(cache=True)
-def phong_specular(N, L, V, n):
-    """(R·V)^n of eq. (24)(25); zero when R·V < 0."""
-    rv = specular_base(N, L, V, False)
-    return power(rv, n) if rv > 0.0 else 0.0
-
-
-@njit(cache=True)
-def blinn_specular(N, L, V, n):
-    """Blinn–Phong (N·H)^n; zero when N·H < 0."""
-    nh = specular_base(N, L, V, True)
-    return power(nh, n) if nh > 0.0 else 0.0
-
-
 @njit(cache=True, error_model="numpy")
 def point_incidence(Q, P, kc, kl, kq):
     """(L, d, att): the unit vector from P towards a light at Q, the distance, and the
