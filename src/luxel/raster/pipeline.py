@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit, prange
 
 from .. import transforms as T
+from ..buffers import frame_buffers
 from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
@@ -63,25 +64,25 @@ def _window(clip, v, viewport, limit, window, fixed):
 
 
 @njit(cache=True, parallel=True)
-def _vertices(positions, M, guard, viewport, limit):
-    n = positions.shape[0]
-    clip, codes = np.empty((n, 4)), np.empty(n, np.uint8)
-    window, fixed = np.empty((n, 4)), np.empty((n, 2), np.int64)
-    for v in prange(n):
+def _vertices(positions, M, guard, viewport, limit, clip, codes, window, fixed):
+    for v in prange(positions.shape[0]):
         x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
         for r in range(4):
             clip[v, r] = M[r, 0] * x + M[r, 1] * y + M[r, 2] * z + M[r, 3]
         codes[v] = clipping.outcode(clip[v, 0], clip[v, 1], clip[v, 2], clip[v, 3], guard)
         _window(clip, v, viewport, limit, window, fixed)
-    return clip, codes, window, fixed
 
 
 def vertex_stage(positions, view_projection, width, height):
     """World positions (V, 3) → clip coordinates (V, 4), clip = P · V · p; each vertex's
     outcode (V,) for clipping; and already its window coordinates (viewport_stage), which
     every vertex of a face that needs no clipping uses — one pass over the vertices."""
-    return _vertices(positions, np.ascontiguousarray(view_projection, dtype=np.float64),
-                     guard_band(width, height), T.viewport(width, height), 2.0 * GUARD_PIXELS)
+    n = len(positions)
+    out = (frame_buffers.empty((n, 4), np.float64), frame_buffers.empty(n, np.uint8),
+           frame_buffers.empty((n, 4), np.float64), frame_buffers.empty((n, 2), np.int64))
+    _vertices(positions, np.ascontiguousarray(view_projection, dtype=np.float64),
+              guard_band(width, height), T.viewport(width, height), 2.0 * GUARD_PIXELS, *out)
+    return out
 
 
 def clip_stage(clip, codes, faces, width, height):
@@ -139,13 +140,15 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
               tri_material, materials, uv, textures):
     """Coverage and depth test of every triangle → Fragments, the pieces of clipped faces
     reported as their source face; ``textures`` = (texels, table, n_levels, has_alpha)."""
-    order, box = setup_triangles(fixed, triangles, skip, width, height, cull_backfaces)
+    order = frame_buffers.empty(len(triangles), np.int8)
+    box = frame_buffers.empty((len(triangles), 4), np.int32)
+    setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box)
     tiles_x = (width + TILE - 1) // TILE
     tiles_y = (height + TILE - 1) // TILE
     start, items = bin_triangles(order, box, tiles_x, tiles_y)
-    face = np.full((height, width), -1, np.int32)
-    depth = np.ones((height, width), np.float32)
-    coverage = np.zeros((height, width), np.int32)
+    face = frame_buffers.empty((height, width), np.int32)  # each tile clears its own pixels
+    depth = frame_buffers.empty((height, width), np.float32)
+    coverage = frame_buffers.empty((height, width), np.int32)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
@@ -172,10 +175,12 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
             slot = slots(vertices, len(draw.positions))
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
-    return shade_fragments(mode, fragments.face, draw.faces, draw.positions, draw.normals,
-                           draw.uvs, clip, draw.face_material, draw.materials, draw.lights,
-                           draw.ambient, camera, specular_model, colours, slot, texels, table,
-                           n_levels, background)
+    color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
+    shade_fragments(color, mode, fragments.face, draw.faces, draw.positions, draw.normals,
+                    draw.uvs, clip, draw.face_material, draw.materials, draw.lights,
+                    draw.ambient, camera, specular_model, colours, slot, texels, table,
+                    n_levels, background)
+    return color
 
 
 def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background):

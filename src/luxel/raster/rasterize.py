@@ -39,19 +39,17 @@ SWAPPED = 2  # back face drawn with culling off: vertices 1 and 2 swapped to run
 
 
 @njit(cache=True, parallel=True)
-def setup_triangles(fixed, tris, skip, width, height, cull):
+def setup_triangles(fixed, tris, skip, width, height, cull, order, box):
     """Orientation and scissored pixel box of every triangle.
 
     fixed: int64 (N, 2) snapped window x, y in 1/SUBPIXEL pixels; tris: int32 (T, 3);
     skip: bool (T,) triangles handled elsewhere (clipped) or not at all.
-    Returns (order int8 (T,) SKIP | AS_IS | SWAPPED, box int32 (T, 4) x0, y0, x1, y1
-    inclusive, in pixels with y up).
+    Writes order int8 (T,) SKIP | AS_IS | SWAPPED and, where it is not SKIP, box int32
+    (T, 4) x0, y0, x1, y1 inclusive, in pixels with y up.
     """
-    n = tris.shape[0]
-    order = np.zeros(n, np.int8)
-    box = np.empty((n, 4), np.int32)  # read only where order != SKIP
     half = SUBPIXEL // 2
-    for t in prange(n):
+    for t in prange(tris.shape[0]):
+        order[t] = SKIP
         if skip[t]:
             continue
         a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
@@ -72,7 +70,6 @@ def setup_triangles(fixed, tris, skip, width, height, cull):
             continue
         order[t] = AS_IS if area > 0 else SWAPPED
         box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
-    return order, box
 
 
 @njit(cache=True)
@@ -259,6 +256,13 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
         ty0 = (k // tiles_x) * TILE
         tx1 = min(tx0 + TILE, width) - 1
         ty1 = min(ty0 + TILE, height) - 1
+        for row in range(height - 1 - ty1, height - ty0):  # clear the tile (rows: y down)
+            for col in range(tx0, tx1 + 1):
+                face_id[row, col] = -1
+            for col in range(tx0, tx1 + 1):
+                depth[row, col] = 1.0
+            for col in range(tx0, tx1 + 1):
+                coverage[row, col] = 0
         for m in range(start[k], start[k + 1]):
             t = items[m]
             material = materials[tri_material[t]]

@@ -270,10 +270,11 @@ BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
 @njit(cache=True, parallel=True)
-def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_material,
+def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, face_material,
                     materials, lights, ambient, camera, specular_model, colours, slot,
                     texels, table, n_levels, background):
-    """float32 (H, W, 3) colours in [0, 1] of the fragment buffer face (H, W), in ``mode``.
+    """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
+    float32 (H, W, 3), in [0, 1].
 
     colours (n, 6) hold base and extra per visible face (flat) or vertex (Gouraud), face
     or vertex i at row slot[i]; texels is None for a frame without textures; clip (V, 4)
@@ -287,7 +288,6 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
     H, W = face.shape
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
-    color = np.empty((H, W, 3), np.float32)
     blocks = scattered((H + BLOCK_ROWS - 1) // BLOCK_ROWS)
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
@@ -354,4 +354,3 @@ def shade_fragments(mode, face, faces, positions, normals, uvs, clip, face_mater
                                        table, n_levels, screen)
                     col = _clamp01(modulate(texel, lo, hi))
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
-    return color
