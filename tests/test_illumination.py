@@ -177,3 +177,19 @@ def test_outcodes_classify_like_a_per_face_plane_test():
                       np.where(corner_in.all(axis=(1, 2)), clipping.INSIDE, clipping.CLIPPED))
     assert np.array_equal(status, expect)
     assert len(set(status.tolist())) == 3  # all three cases occur
+
+
+def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order():
+    from luxel.raster.rasterize import SKIP, TILE, bin_triangles
+    n, tiles_x, tiles_y = 20011, 7, 5  # not a multiple of the parallel ranges
+    x0 = RNG.integers(0, tiles_x * TILE, n)
+    y0 = RNG.integers(0, tiles_y * TILE, n)
+    box = np.stack([x0, y0, np.minimum(x0 + RNG.integers(0, 150, n), tiles_x * TILE - 1),
+                    np.minimum(y0 + RNG.integers(0, 150, n), tiles_y * TILE - 1)], 1)
+    order = RNG.integers(0, 3, n).astype(np.int8)  # SKIP, AS_IS, SWAPPED
+    start, items = bin_triangles(order, box.astype(np.int32), tiles_x, tiles_y)
+    for k in range(tiles_x * tiles_y):
+        tx, ty = k % tiles_x, k // tiles_x
+        overlaps = ((box[:, 0] // TILE <= tx) & (tx <= box[:, 2] // TILE)
+                    & (box[:, 1] // TILE <= ty) & (ty <= box[:, 3] // TILE) & (order != SKIP))
+        assert np.array_equal(items[start[k]:start[k + 1]], np.flatnonzero(overlaps))

@@ -92,8 +92,11 @@ def clip_stage(clip, codes, faces, width, height):
     source (C,)): the original faces first (those not wholly inside are skipped), then
     the clipped pieces, whose K new vertices follow the original ones.
     """
-    status = clipping.classify_triangles(codes, faces)
-    skip = status != clipping.INSIDE
+    if codes.any():  # some vertex is outside some plane: classify the faces
+        status = clipping.classify_triangles(codes, faces)
+        skip = status != clipping.INSIDE
+    else:  # every vertex is inside every plane, so every face is
+        skip = np.zeros(len(faces), np.bool_)
     if not skip.any():
         return np.zeros((0, 4)), faces, skip, np.zeros((0, 3)), np.zeros(0, np.int32)
     new_vertices, corner_bary, pieces, source = clipping.clip_triangles(

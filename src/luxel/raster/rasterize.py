@@ -84,32 +84,44 @@ def scattered(n):
     return (np.arange(n) * stride) % n
 
 
-@njit(cache=True)
+BIN_CHUNKS = 16  # ranges of triangles binned in parallel
+
+
+@njit(cache=True, parallel=True)
 def bin_triangles(order, box, tiles_x, tiles_y):
     """List each drawn triangle in every tile its box overlaps, keeping submission order.
 
     Returns (start int64 (tiles + 1,), items int32): tile k's triangles are
-    items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx.
+    items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. The triangles are split
+    into BIN_CHUNKS consecutive ranges, counted and then listed in parallel; each tile
+    holds range 0's triangles, then range 1's, ..., so the order is still submission order.
     """
-    n_tiles = tiles_x * tiles_y
-    count = np.zeros(n_tiles + 1, np.int64)
-    for t in range(order.shape[0]):
-        if order[t] == SKIP:
-            continue
-        for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-            for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
-                count[ty * tiles_x + tx + 1] += 1
-    start = np.cumsum(count)
-    fill = start[:-1].copy()
-    items = np.empty(start[-1], np.int32)
-    for t in range(order.shape[0]):
-        if order[t] == SKIP:
-            continue
-        for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-            for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
-                k = ty * tiles_x + tx
-                items[fill[k]] = t
-                fill[k] += 1
+    n_tiles, n = tiles_x * tiles_y, order.shape[0]
+    size = (n + BIN_CHUNKS - 1) // BIN_CHUNKS
+    count = np.zeros((BIN_CHUNKS, n_tiles), np.int64)
+    for c in prange(BIN_CHUNKS):
+        for t in range(c * size, min(n, (c + 1) * size)):
+            if order[t] != SKIP:
+                for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+                    for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+                        count[c, ty * tiles_x + tx] += 1
+    start = np.empty(n_tiles + 1, np.int64)
+    fill = np.empty((BIN_CHUNKS, n_tiles), np.int64)  # where range c writes next in tile k
+    total = 0
+    for k in range(n_tiles):
+        start[k] = total
+        for c in range(BIN_CHUNKS):
+            fill[c, k] = total
+            total += count[c, k]
+    start[n_tiles] = total
+    items = np.empty(total, np.int32)
+    for c in prange(BIN_CHUNKS):
+        for t in range(c * size, min(n, (c + 1) * size)):
+            if order[t] != SKIP:
+                for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+                    for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+                        items[fill[c, ty * tiles_x + tx]] = t
+                        fill[c, ty * tiles_x + tx] += 1
     return start, items
 
 
