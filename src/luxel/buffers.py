@@ -36,7 +36,7 @@ class BufferPool:
         # References to an unused buffer: self._buffers and getrefcount's own argument.
         return sys.getrefcount(self._buffers[i]) == 2
 
-    def empty(self, shape, dtype):
+    def empty(self, shape, dtype=np.float64):
         dtype = np.dtype(dtype)
         shape = (shape,) if np.isscalar(shape) else tuple(shape)
         nbytes = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
