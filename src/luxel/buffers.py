@@ -10,6 +10,7 @@ renders and hands one out again once nothing outside the pool refers to it any m
 touched again.
 """
 
+import math
 import sys
 import threading
 
@@ -38,8 +39,8 @@ class BufferPool:
 
     def empty(self, shape, dtype=np.float64):
         dtype = np.dtype(dtype)
-        shape = (shape,) if np.isscalar(shape) else tuple(shape)
-        nbytes = int(np.prod(shape, dtype=np.int64)) * dtype.itemsize
+        shape = (int(shape),) if isinstance(shape, (int, np.integer)) else tuple(shape)
+        nbytes = math.prod(shape) * dtype.itemsize
         if nbytes < SMALL:
             return np.empty(shape, dtype)
         with self._lock:
