@@ -137,6 +137,27 @@ def test_the_real_stamp_matches_the_installed_sources():
 
 # ------------------------------------------------------------ what the command loads
 
+def test_numbas_blas_probe_is_its_own_again_after_import():
+    from numba.np import arraymath, linalg
+
+    import luxel  # noqa: F401  (imports arraymath through luxel._numba_init)
+
+    assert linalg.ensure_blas.__module__ == "numba.np.linalg"
+    assert arraymath.ensure_blas is linalg.ensure_blas
+    assert arraymath._HAVE_BLAS  # scipy is a test dependency: BLAS is there
+
+
+def test_the_stand_in_probe_fails_without_scipy(monkeypatch):
+    import importlib.util
+
+    from luxel import _numba_init
+
+    _numba_init._scipy_findable()
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)
+    with pytest.raises(ImportError):
+        _numba_init._scipy_findable()
+
+
 def test_image_format_loads_only_the_plugins_it_needs():
     assert image_format(".png") == "PNG"
     assert image_format(".JPG") == "JPEG"
@@ -180,7 +201,8 @@ PROBE = textwrap.dedent("""\
         status = exc.code
     import gc
     print(status, gc.get_freeze_count() > 0, gc.get_threshold()[0], *sorted(
-        m for m in ("rich", "trimesh", "PIL.PdfImagePlugin", "PIL.TiffImagePlugin")
+        m for m in ("rich", "trimesh", "scipy.linalg", "PIL.PdfImagePlugin",
+                    "PIL.TiffImagePlugin")
         if m in sys.modules))
 """)
 
@@ -200,7 +222,8 @@ def test_render_in_a_fresh_process_loads_no_more_than_it_needs(tmp_path):
     done = _luxel_process("render", scene, "--width", 16, "--height", 12, "-o", out)
     assert done.returncode == 0, done.stderr
     # exit status 0; the collector frozen and tuned; no rich (stderr is a pipe), no
-    # trimesh (no mesh file), none of Pillow's rarer plugins
+    # trimesh (no mesh file), no scipy.linalg (Numba's BLAS probe), none of Pillow's
+    # rarer plugins
     assert done.stdout.splitlines()[-1].split() == ["0", "True", str(cli.GC_THRESHOLD0)]
     assert out.stat().st_size > 0
 
