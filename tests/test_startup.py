@@ -242,3 +242,60 @@ def test_a_mesh_file_without_a_working_trimesh_is_one_line(tmp_path):
     assert done.stdout.splitlines()[-1].split()[0] == "2"
     assert len(lines) == 1 and lines[0].startswith("luxel: error: ")
     assert "needs trimesh: pip install trimesh" in lines[0]
+
+
+# ------------------------------------------------------------ how the program ends
+
+@pytest.fixture
+def ending(monkeypatch):
+    """cli.run with os._exit and the atexit handlers recorded instead of done."""
+    seen = []
+
+    class Exited(Exception):
+        pass
+
+    def exit_now(status):
+        seen.append(("exit", status))
+        raise Exited
+
+    monkeypatch.setattr(cli.os, "_exit", exit_now)
+    monkeypatch.setattr(cli.atexit, "_run_exitfuncs", lambda: seen.append("atexit"))
+    monkeypatch.setattr(cli, "_python_threads_running", lambda: False)
+
+    def end(*args):
+        monkeypatch.setattr(sys, "argv", ["luxel", *args])
+        with pytest.raises(Exited):
+            cli.run()
+        return seen
+
+    return end
+
+
+def test_the_program_ends_with_mains_status_after_the_atexit_handlers(ending, capsys):
+    assert ending("--version") == ["atexit", ("exit", 0)]
+    assert capsys.readouterr().out == f"luxel {cli.__version__}\n"
+
+
+def test_an_error_ends_the_program_with_status_2(ending, capsys):
+    assert ending("render", "no-such-scene.yaml") == ["atexit", ("exit", 2)]
+    assert capsys.readouterr().err.startswith("luxel: error: ")
+
+
+def test_a_running_python_thread_gets_the_usual_shutdown(monkeypatch):
+    monkeypatch.setattr(cli, "_python_threads_running", lambda: True)
+    monkeypatch.setattr(cli.os, "_exit", lambda status: pytest.fail("os._exit"))
+    monkeypatch.setattr(sys, "argv", ["luxel", "--version"])
+    with pytest.raises(SystemExit) as exc:
+        cli.run()
+    assert exc.value.code == 0
+
+
+def test_python_m_luxel_runs_atexit_handlers_and_flushes(tmp_path):
+    # a handler registered before the program runs, and output still in the buffer
+    code = ("import atexit, sys, runpy; atexit.register(lambda: print('handler ran')); "
+            "sys.argv = ['luxel', '--version']; runpy.run_module('luxel', run_name='__main__')")
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [f"luxel {cli.__version__}", "handler ran"]

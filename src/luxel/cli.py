@@ -166,6 +166,38 @@ def main():
     """
 
 
+def run():
+    """The ``luxel`` program (the script, ``python -m luxel``): ``main``, and then the process
+    ends at once with main's exit status. Python's own shutdown would spend ~20 ms more
+    tearing down the modules and objects of numpy, Numba and pydantic, memory the system
+    takes back anyway; what of it can be seen still happens: the atexit handlers run and
+    stdout and stderr are flushed. (``main`` itself still raises SystemExit, for callers
+    that embed it; an exception other than SystemExit, or a Python thread still running,
+    leaves through the usual shutdown.)"""
+    try:
+        main()
+    except SystemExit as exc:
+        code = exc.code
+        if not (code is None or isinstance(code, int)) or _python_threads_running():
+            raise
+    else:
+        code = 0
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (AttributeError, OSError, ValueError):  # no stream, a closed one or pipe
+            pass
+    os._exit(code or 0)
+
+
+def _python_threads_running():
+    """True when a Python thread other than this one runs (only the usual shutdown waits
+    for it); Numba's worker threads are not Python threads."""
+    threading = sys.modules.get("threading")
+    return threading is not None and threading.active_count() > 1
+
+
 PIXELS = click.IntRange(1, MAX_SIZE)
 
 
