@@ -137,14 +137,21 @@ def test_the_real_stamp_matches_the_installed_sources():
 
 # ------------------------------------------------------------ what the command loads
 
-def test_numbas_blas_probe_is_its_own_again_after_import():
-    from numba.np import arraymath, linalg
-
-    import luxel  # noqa: F401  (imports arraymath through luxel._numba_init)
-
-    assert linalg.ensure_blas.__module__ == "numba.np.linalg"
-    assert arraymath.ensure_blas is linalg.ensure_blas
-    assert arraymath._HAVE_BLAS  # scipy is a test dependency: BLAS is there
+def test_numba_imports_its_numpy_support_without_scipy_and_keeps_its_own_probe():
+    code = textwrap.dedent("""\
+        import sys
+        from luxel import _numba_init
+        _numba_init.import_arraymath_without_scipy()
+        from numba.np import arraymath, linalg
+        print("scipy.linalg" in sys.modules, arraymath._HAVE_BLAS,
+              arraymath.ensure_blas is linalg.ensure_blas, linalg.ensure_blas.__module__)
+    """)
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    # scipy is a test dependency, so BLAS counts as there, as Numba's own probe would say
+    assert done.stdout.split() == ["False", "True", "True", "numba.np.linalg"]
 
 
 def test_the_stand_in_probe_fails_without_scipy(monkeypatch):

@@ -24,9 +24,6 @@ invalidate_stale_kernels()  # before any kernel runs: Numba loads cached code la
 _collecting = _gc.isenabled()
 _gc.disable()
 try:
-    from ._numba_init import import_arraymath_without_scipy
-
-    import_arraymath_without_scipy()
     from . import transforms
     from .errors import LuxelError
     from .geometry import Mesh, primitives

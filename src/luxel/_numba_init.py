@@ -9,9 +9,10 @@ a fifth of a small render's whole process. The probe only decides whether
 uses BLAS, and Numba's BLAS calls import SciPy themselves when they first run, and
 re-check it (Numba's ``ensure_blas``) whenever a kernel using it compiles.
 
-So ``arraymath`` is imported here with the probe replaced by a check that SciPy can be
-found (``find_spec`` reads no module), which gives the same answer wherever SciPy's
-BLAS imports; the real probe is put back at once.
+So ``lx.render`` first imports ``arraymath`` here, with the probe replaced by a check
+that SciPy can be found (``find_spec`` reads no module), which gives the same answer
+wherever SciPy's BLAS imports; the real probe is put back at once. (Not at ``import
+luxel``: a process that runs no kernel, such as ``luxel info``, needs none of it.)
 """
 
 import importlib.util

@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from ._numba_init import import_arraymath_without_scipy
 from .errors import LuxelError
 from .image import Frame
 from .raster.pipeline import SPECULAR_MODELS, render_raster
@@ -66,6 +67,7 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
     if not isinstance(renderer, str) or renderer not in RENDERERS:
         raise LuxelError(f"render: unknown renderer {renderer!r}; choose one of "
                          + ", ".join(repr(r) for r in RENDERERS))
+    import_arraymath_without_scipy()  # before the first kernel loads (see _numba_init)
     draw = scene.flatten()
     if renderer == "raytrace":
         from .raytrace.pipeline import render_raytrace
