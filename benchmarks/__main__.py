@@ -355,21 +355,24 @@ def case_startup(report, peers, quick, repeats, images):
     pov = peers["povray"][0]
     path = ROOT / "examples" / "shading_modes.yaml"
     width, height = 640, 480
-    n = 1 if quick else 3
     with tempfile.TemporaryDirectory() as folder:
         out = Path(folder) / "out.png"
         args = ["render", path, "--width", width, "--height", height, "-o", out]
-        luxel_process(args)  # warms the Numba cache (compiles only if it is cold)
-        warm = statistics.median(luxel_process(args) for _ in range(n))
-        luxel_process(args + ["--renderer", "raytrace"])
-        traced = statistics.median(luxel_process(args + ["--renderer", "raytrace"]) for _ in range(n))
-        text = f"start-up, `luxel render {path.relative_to(ROOT)}` {width}x{height}, fresh process: "
-        text += f"warm Numba cache {warm:.2f} s (raster), {traced:.2f} s (--renderer raytrace)"
+        # Whole processes, each side in turn (a change in the machine's load then touches all
+        # alike); each side's first call warms it up (it compiles only if the cache is cold).
+        sides = {"raster": lambda: (None, luxel_process(args)),
+                 "raytrace": lambda: (None, luxel_process(args + ["--renderer", "raytrace"]))}
         if pov is not None:
             scene = lx.Scene.from_file(path)
             pov_text = pov.scene_to_pov(scene, next(iter(scene.cameras.values())), width, height)
-            walls = [pov.render(pov_text, width, height, THREADS)[2] for _ in range(n)]
-            text += f"; POV-Ray whole process on the same scene {statistics.median(walls):.2f} s"
+            sides["povray"] = lambda: (None, pov.render(pov_text, width, height, THREADS)[2])
+        seconds = {name: ms / 1000.0 for name, (_, ms) in alternate(sides, repeats).items()}
+        text = f"start-up, `luxel render {path.relative_to(ROOT)}` {width}x{height}, fresh process: "
+        text += (f"warm Numba cache {seconds['raster']:.2f} s (raster), "
+                 f"{seconds['raytrace']:.2f} s (--renderer raytrace)")
+        if pov is not None:
+            text += f"; POV-Ray whole process on the same scene {seconds['povray']:.2f} s"
+        text += f" (medians of {repeats}, taking turns)"
         if not quick:
             cache = Path(folder) / "numba-cache"
             cache.mkdir()
