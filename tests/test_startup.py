@@ -137,6 +137,34 @@ def test_the_real_stamp_matches_the_installed_sources():
 
 # ------------------------------------------------------------ what the command loads
 
+def test_numba_imports_its_numpy_support_without_scipy_and_keeps_its_own_probe():
+    code = textwrap.dedent("""\
+        import sys
+        from luxel import _numba_init
+        _numba_init.import_arraymath_without_scipy()
+        from numba.np import arraymath, linalg
+        print("scipy.linalg" in sys.modules, arraymath._HAVE_BLAS,
+              arraymath.ensure_blas is linalg.ensure_blas, linalg.ensure_blas.__module__)
+    """)
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    # scipy is a test dependency, so BLAS counts as there, as Numba's own probe would say
+    assert done.stdout.split() == ["False", "True", "True", "numba.np.linalg"]
+
+
+def test_the_stand_in_probe_fails_without_scipy(monkeypatch):
+    import importlib.util
+
+    from luxel import _numba_init
+
+    _numba_init._scipy_findable()
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)
+    with pytest.raises(ImportError):
+        _numba_init._scipy_findable()
+
+
 def test_image_format_loads_only_the_plugins_it_needs():
     assert image_format(".png") == "PNG"
     assert image_format(".JPG") == "JPEG"
@@ -180,7 +208,8 @@ PROBE = textwrap.dedent("""\
         status = exc.code
     import gc
     print(status, gc.get_freeze_count() > 0, gc.get_threshold()[0], *sorted(
-        m for m in ("rich", "trimesh", "PIL.PdfImagePlugin", "PIL.TiffImagePlugin")
+        m for m in ("rich", "trimesh", "scipy.linalg", "PIL.PdfImagePlugin",
+                    "PIL.TiffImagePlugin")
         if m in sys.modules))
 """)
 
@@ -200,7 +229,8 @@ def test_render_in_a_fresh_process_loads_no_more_than_it_needs(tmp_path):
     done = _luxel_process("render", scene, "--width", 16, "--height", 12, "-o", out)
     assert done.returncode == 0, done.stderr
     # exit status 0; the collector frozen and tuned; no rich (stderr is a pipe), no
-    # trimesh (no mesh file), none of Pillow's rarer plugins
+    # trimesh (no mesh file), no scipy.linalg (Numba's BLAS probe), none of Pillow's
+    # rarer plugins
     assert done.stdout.splitlines()[-1].split() == ["0", "True", str(cli.GC_THRESHOLD0)]
     assert out.stat().st_size > 0
 
@@ -219,3 +249,60 @@ def test_a_mesh_file_without_a_working_trimesh_is_one_line(tmp_path):
     assert done.stdout.splitlines()[-1].split()[0] == "2"
     assert len(lines) == 1 and lines[0].startswith("luxel: error: ")
     assert "needs trimesh: pip install trimesh" in lines[0]
+
+
+# ------------------------------------------------------------ how the program ends
+
+@pytest.fixture
+def ending(monkeypatch):
+    """cli.run with os._exit and the atexit handlers recorded instead of done."""
+    seen = []
+
+    class Exited(Exception):
+        pass
+
+    def exit_now(status):
+        seen.append(("exit", status))
+        raise Exited
+
+    monkeypatch.setattr(cli.os, "_exit", exit_now)
+    monkeypatch.setattr(cli.atexit, "_run_exitfuncs", lambda: seen.append("atexit"))
+    monkeypatch.setattr(cli, "_python_threads_running", lambda: False)
+
+    def end(*args):
+        monkeypatch.setattr(sys, "argv", ["luxel", *args])
+        with pytest.raises(Exited):
+            cli.run()
+        return seen
+
+    return end
+
+
+def test_the_program_ends_with_mains_status_after_the_atexit_handlers(ending, capsys):
+    assert ending("--version") == ["atexit", ("exit", 0)]
+    assert capsys.readouterr().out == f"luxel {cli.__version__}\n"
+
+
+def test_an_error_ends_the_program_with_status_2(ending, capsys):
+    assert ending("render", "no-such-scene.yaml") == ["atexit", ("exit", 2)]
+    assert capsys.readouterr().err.startswith("luxel: error: ")
+
+
+def test_a_running_python_thread_gets_the_usual_shutdown(monkeypatch):
+    monkeypatch.setattr(cli, "_python_threads_running", lambda: True)
+    monkeypatch.setattr(cli.os, "_exit", lambda status: pytest.fail("os._exit"))
+    monkeypatch.setattr(sys, "argv", ["luxel", "--version"])
+    with pytest.raises(SystemExit) as exc:
+        cli.run()
+    assert exc.value.code == 0
+
+
+def test_python_m_luxel_runs_atexit_handlers_and_flushes(tmp_path):
+    # a handler registered before the program runs, and output still in the buffer
+    code = ("import atexit, sys, runpy; atexit.register(lambda: print('handler ran')); "
+            "sys.argv = ['luxel', '--version']; runpy.run_module('luxel', run_name='__main__')")
+    env = dict(os.environ, PYTHONPATH=str(SRC))
+    done = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True,
+                          text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.splitlines() == [f"luxel {cli.__version__}", "handler ran"]
