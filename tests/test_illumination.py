@@ -180,16 +180,41 @@ def test_outcodes_classify_like_a_per_face_plane_test():
 
 
 def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order():
-    from luxel.raster.rasterize import SKIP, TILE, bin_triangles
+    from luxel.raster.rasterize import RANGES, SKIP, TILE, bin_triangles, range_size
     n, tiles_x, tiles_y = 20011, 7, 5  # not a multiple of the parallel ranges
     x0 = RNG.integers(0, tiles_x * TILE, n)
     y0 = RNG.integers(0, tiles_y * TILE, n)
     box = np.stack([x0, y0, np.minimum(x0 + RNG.integers(0, 150, n), tiles_x * TILE - 1),
                     np.minimum(y0 + RNG.integers(0, 150, n), tiles_y * TILE - 1)], 1)
     order = RNG.integers(0, 3, n).astype(np.int8)  # SKIP, AS_IS, SWAPPED
-    start, items = bin_triangles(order, box.astype(np.int32), tiles_x, tiles_y)
+    size = range_size(n)  # setup_triangles' lists of drawn triangles, range by range
+    drawn, n_drawn = np.full(n, -1, np.int32), np.zeros(RANGES, np.int64)
+    for r in range(RANGES):
+        mine = np.flatnonzero(order[r * size:(r + 1) * size] != SKIP) + r * size
+        drawn[r * size:r * size + len(mine)], n_drawn[r] = mine, len(mine)
+    start, items = bin_triangles(drawn, n_drawn, box.astype(np.int32), tiles_x, tiles_y)
     for k in range(tiles_x * tiles_y):
         tx, ty = k % tiles_x, k // tiles_x
         overlaps = ((box[:, 0] // TILE <= tx) & (tx <= box[:, 2] // TILE)
                     & (box[:, 1] // TILE <= ty) & (ty <= box[:, 3] // TILE) & (order != SKIP))
         assert np.array_equal(items[start[k]:start[k + 1]], np.flatnonzero(overlaps))
+
+
+def test_setup_lists_the_drawn_triangles_range_by_range():
+    from luxel.raster.rasterize import AS_IS, RANGES, SKIP, SWAPPED, range_size, setup_triangles
+    n, width, height = 5003, 320, 240
+    fixed = RNG.integers(-20 * 256, 340 * 256, size=(900, 2)).astype(np.int64)
+    tris = RNG.integers(0, 900, size=(n, 3)).astype(np.int32)
+    skip = RNG.random(n) < 0.1
+    order, box = np.empty(n, np.int8), np.empty((n, 4), np.int32)
+    drawn, n_drawn = np.empty(n, np.int32), np.empty(RANGES, np.int64)
+    setup_triangles(fixed, tris, skip, width, height, True, order, box, drawn, n_drawn)
+    a, b, c = (fixed[tris[:, k]] for k in range(3))
+    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    assert not (order[(area <= 0) | skip] != SKIP).any()  # culled, degenerate or skipped
+    assert set(order[area > 0].tolist()) <= {SKIP, AS_IS} and (order == AS_IS).sum() > n // 4
+    assert not (order == SWAPPED).any()
+    size = range_size(n)
+    for r in range(RANGES):
+        expect = np.flatnonzero(order[r * size:(r + 1) * size] != SKIP) + r * size
+        assert np.array_equal(drawn[r * size:r * size + n_drawn[r]], expect)

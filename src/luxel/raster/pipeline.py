@@ -19,7 +19,7 @@ from ..buffers import frame_buffers
 from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
-from .rasterize import SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
+from .rasterize import RANGES, SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
 from .shade import (FLAT, GOURAUD, flat_colours, gouraud_colours, shade_fragments, slots,
                     visible_faces, visible_vertices)
 
@@ -143,12 +143,14 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
               tri_material, materials, uv, textures):
     """Coverage and depth test of every triangle → Fragments, the pieces of clipped faces
     reported as their source face; ``textures`` = (texels, table, n_levels, has_alpha)."""
-    order = frame_buffers.empty(len(triangles), np.int8)
-    box = frame_buffers.empty((len(triangles), 4), np.int32)
-    setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box)
+    n = len(triangles)
+    order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
+    drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
+    setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
+                    n_drawn)
     tiles_x = (width + TILE - 1) // TILE
     tiles_y = (height + TILE - 1) // TILE
-    start, items = bin_triangles(order, box, tiles_x, tiles_y)
+    start, items = bin_triangles(drawn, n_drawn, box, tiles_x, tiles_y)
     face = frame_buffers.empty((height, width), np.int32)  # each tile clears its own pixels
     depth = frame_buffers.empty((height, width), np.float32)
     coverage = frame_buffers.empty((height, width), np.int32)

@@ -38,38 +38,56 @@ AS_IS = 1
 SWAPPED = 2  # back face drawn with culling off: vertices 1 and 2 swapped to run counter-clockwise
 
 
+RANGES = 16  # consecutive ranges of triangles, set up and binned in parallel
+
+
+@njit(cache=True, inline="always")
+def range_size(n):
+    """How many of n triangles each of the RANGES ranges holds (the last ones fewer)."""
+    return max(1, (n + RANGES - 1) // RANGES)
+
+
 @njit(cache=True, parallel=True)
-def setup_triangles(fixed, tris, skip, width, height, cull, order, box):
-    """Orientation and scissored pixel box of every triangle.
+def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn):
+    """Orientation and scissored pixel box of every triangle, and the list of those drawn.
 
     fixed: int64 (N, 2) snapped window x, y in 1/SUBPIXEL pixels; tris: int32 (T, 3);
     skip: bool (T,) triangles handled elsewhere (clipped) or not at all.
     Writes order int8 (T,) SKIP | AS_IS | SWAPPED and, where it is not SKIP, box int32
-    (T, 4) x0, y0, x1, y1 inclusive, in pixels with y up.
+    (T, 4) x0, y0, x1, y1 inclusive, in pixels with y up; and, range by range (range r
+    is triangles r·size ... (r + 1)·size − 1, size = range_size(T)), the triangles that
+    draw, in order: drawn[r·size : r·size + n_drawn[r]] (drawn int32 (T,), n_drawn (RANGES,)).
     """
     half = SUBPIXEL // 2
-    for t in prange(tris.shape[0]):
-        order[t] = SKIP
-        if skip[t]:
-            continue
-        a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-        ax, ay = fixed[a, 0], fixed[a, 1]
-        bx, by = fixed[b, 0], fixed[b, 1]
-        cx, cy = fixed[c, 0], fixed[c, 1]
-        area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
-        if area == 0:
-            continue  # zero-area triangles draw nothing
-        if area < 0 and cull:
-            continue
-        # Pixel x is covered only if its centre x*S + S/2 lies in [min, max].
-        x0 = max(0, -((half - min(ax, bx, cx)) // SUBPIXEL))  # ceil((min - S/2) / S)
-        x1 = min(width - 1, (max(ax, bx, cx) - half) // SUBPIXEL)
-        y0 = max(0, -((half - min(ay, by, cy)) // SUBPIXEL))
-        y1 = min(height - 1, (max(ay, by, cy) - half) // SUBPIXEL)
-        if x0 > x1 or y0 > y1:
-            continue
-        order[t] = AS_IS if area > 0 else SWAPPED
-        box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
+    n = tris.shape[0]
+    size = range_size(n)
+    for r in prange(RANGES):
+        k = r * size
+        for t in range(r * size, min(n, (r + 1) * size)):
+            order[t] = SKIP
+            if skip[t]:
+                continue
+            a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
+            ax, ay = fixed[a, 0], fixed[a, 1]
+            bx, by = fixed[b, 0], fixed[b, 1]
+            cx, cy = fixed[c, 0], fixed[c, 1]
+            area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
+            if area == 0:
+                continue  # zero-area triangles draw nothing
+            if area < 0 and cull:
+                continue
+            # Pixel x is covered only if its centre x*S + S/2 lies in [min, max].
+            x0 = max(0, -((half - min(ax, bx, cx)) // SUBPIXEL))  # ceil((min - S/2) / S)
+            x1 = min(width - 1, (max(ax, bx, cx) - half) // SUBPIXEL)
+            y0 = max(0, -((half - min(ay, by, cy)) // SUBPIXEL))
+            y1 = min(height - 1, (max(ay, by, cy) - half) // SUBPIXEL)
+            if x0 > x1 or y0 > y1:
+                continue
+            order[t] = AS_IS if area > 0 else SWAPPED
+            box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
+            drawn[k] = t
+            k += 1
+        n_drawn[r] = k - r * size
 
 
 @njit(cache=True)
@@ -84,44 +102,42 @@ def scattered(n):
     return (np.arange(n) * stride) % n
 
 
-BIN_CHUNKS = 16  # ranges of triangles binned in parallel
-
-
 @njit(cache=True, parallel=True)
-def bin_triangles(order, box, tiles_x, tiles_y):
+def bin_triangles(drawn, n_drawn, box, tiles_x, tiles_y):
     """List each drawn triangle in every tile its box overlaps, keeping submission order.
 
-    Returns (start int64 (tiles + 1,), items int32): tile k's triangles are
-    items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. The triangles are split
-    into BIN_CHUNKS consecutive ranges, counted and then listed in parallel; each tile
-    holds range 0's triangles, then range 1's, ..., so the order is still submission order.
+    drawn, n_drawn: setup_triangles' lists of drawn triangles, range by range. Returns
+    (start int64 (tiles + 1,), items int32): tile k's triangles are
+    items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. The ranges are counted and
+    then listed in parallel; each tile holds range 0's triangles, then range 1's, ..., so
+    the order is still submission order.
     """
-    n_tiles, n = tiles_x * tiles_y, order.shape[0]
-    size = (n + BIN_CHUNKS - 1) // BIN_CHUNKS
-    count = np.zeros((BIN_CHUNKS, n_tiles), np.int64)
-    for c in prange(BIN_CHUNKS):
-        for t in range(c * size, min(n, (c + 1) * size)):
-            if order[t] != SKIP:
-                for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-                    for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
-                        count[c, ty * tiles_x + tx] += 1
+    n_tiles = tiles_x * tiles_y
+    size = range_size(drawn.shape[0])
+    count = np.zeros((RANGES, n_tiles), np.int64)
+    for r in prange(RANGES):
+        for m in range(r * size, r * size + n_drawn[r]):
+            t = drawn[m]
+            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+                for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+                    count[r, ty * tiles_x + tx] += 1
     start = np.empty(n_tiles + 1, np.int64)
-    fill = np.empty((BIN_CHUNKS, n_tiles), np.int64)  # where range c writes next in tile k
+    fill = np.empty((RANGES, n_tiles), np.int64)  # where range r writes next in tile k
     total = 0
     for k in range(n_tiles):
         start[k] = total
-        for c in range(BIN_CHUNKS):
-            fill[c, k] = total
-            total += count[c, k]
+        for r in range(RANGES):
+            fill[r, k] = total
+            total += count[r, k]
     start[n_tiles] = total
     items = np.empty(total, np.int32)
-    for c in prange(BIN_CHUNKS):
-        for t in range(c * size, min(n, (c + 1) * size)):
-            if order[t] != SKIP:
-                for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-                    for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
-                        items[fill[c, ty * tiles_x + tx]] = t
-                        fill[c, ty * tiles_x + tx] += 1
+    for r in prange(RANGES):
+        for m in range(r * size, r * size + n_drawn[r]):
+            t = drawn[m]
+            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+                for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+                    items[fill[r, ty * tiles_x + tx]] = t
+                    fill[r, ty * tiles_x + tx] += 1
     return start, items
 
 
