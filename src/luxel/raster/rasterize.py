@@ -4,10 +4,11 @@ Three named steps, each a Numba kernel:
 
 1. ``setup_triangles`` — per triangle: the signed area of its snapped window vertices
    (zero: skip; negative: back-facing, culled or turned counter-clockwise) and its
-   pixel bounding box, scissored to the viewport.
-2. ``bin_triangles`` — each triangle is listed, in submission order, in every
+   pixel bounding box, scissored to the viewport; and the list of triangles that draw.
+2. ``bin_triangles`` — each drawn triangle is listed, in submission order, in every
    TILE x TILE screen tile its box touches.
-3. ``rasterize_tiles`` — tiles in parallel; in each, its triangles in order: exact
+3. ``rasterize_tiles`` — tiles in parallel; each clears its pixels, then draws its
+   triangles in order: exact
    integer edge tests at pixel centres with the left/bottom fill rule, the z-buffer
    test (GL_LESS), and, for the fragment that wins, the scene face it belongs to.
 
