@@ -27,6 +27,7 @@ from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRA
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
+from ..buffers import frame_buffers
 from .rasterize import scattered
 
 FLAT = 0
@@ -101,11 +102,9 @@ CHUNK = 256  # points lit per illuminate_batch call in the per-face / per-vertex
 
 
 @njit(cache=True, parallel=True)
-def face_points(ids, faces, positions):
-    """Each face of ``ids``: its centroid and unit face normal, float64 (3, n) each."""
-    n = ids.shape[0]
-    P, N = np.empty((3, n)), np.empty((3, n))
-    for j in prange(n):
+def face_points(ids, faces, positions, P, N):
+    """Each face of ``ids``: its centroid and unit face normal, into P and N, float64 (3, n)."""
+    for j in prange(ids.shape[0]):
         f = ids[j]
         a = _row3(positions, faces[f, 0])
         b = _row3(positions, faces[f, 1])
@@ -114,28 +113,23 @@ def face_points(ids, faces, positions):
         n_ = normalize(cross(sub(b, a), sub(c, a)))
         for k in range(3):
             P[k, j], N[k, j] = p[k], n_[k]
-    return P, N
 
 
 @njit(cache=True, parallel=True)
-def vertex_points(vertices, positions, normals):
-    """Each vertex of ``vertices``: its position and normal, float64 (3, m) each."""
-    m = vertices.shape[0]
-    P, N = np.empty((3, m)), np.empty((3, m))
-    for j in prange(m):
+def vertex_points(vertices, positions, normals, P, N):
+    """Each vertex of ``vertices``: its position and normal, into P and N, float64 (3, m)."""
+    for j in prange(vertices.shape[0]):
         v = vertices[j]
         for k in range(3):
             P[k, j], N[k, j] = positions[v, k], normals[v, k]
-    return P, N
 
 
 @njit(cache=True, parallel=True)
-def light_points(P, N, material, materials, lights, ambient, camera, specular_model):
-    """float64 (n, 6): base and extra of eq. (26) (see _store_parts) at points P with unit
-    normals N, float64 (3, n) each, and materials int32 (n,) — in parallel batches of
+def light_points(P, N, material, materials, lights, ambient, camera, specular_model, out):
+    """out float64 (n, 6): base and extra of eq. (26) (see _store_parts) at points P with
+    unit normals N, float64 (3, n) each, and materials int32 (n,) — in parallel batches of
     CHUNK through illuminate_batch."""
     n = P.shape[1]
-    out = np.empty((n, 6))
     for chunk in prange((n + CHUNK - 1) // CHUNK):
         first = chunk * CHUNK
         m = min(n, first + CHUNK) - first
@@ -151,6 +145,11 @@ def light_points(P, N, material, materials, lights, ambient, camera, specular_mo
         for j in range(m):
             _store_parts(out, first + j, materials[rows[j]], (base[0, j], base[1, j], base[2, j]),
                          (extra[0, j], extra[1, j], extra[2, j]))
+
+
+def _lit(P, N, material, materials, lights, ambient, camera, specular_model):
+    out = frame_buffers.empty((P.shape[1], 6))
+    light_points(P, N, material, materials, lights, ambient, camera, specular_model, out)
     return out
 
 
@@ -158,18 +157,18 @@ def flat_colours(ids, faces, positions, face_material, materials, lights, ambien
                  specular_model):
     """float64 (n, 6): base and extra of eq. (26) at the centroid of each face of ``ids``,
     with its face normal (see _store_parts)."""
-    P, N = face_points(ids, faces, positions)
-    return light_points(P, N, face_material[ids], materials, lights, ambient, camera,
-                        specular_model)
+    P, N = frame_buffers.empty((3, len(ids))), frame_buffers.empty((3, len(ids)))
+    face_points(ids, faces, positions, P, N)
+    return _lit(P, N, face_material[ids], materials, lights, ambient, camera, specular_model)
 
 
 def gouraud_colours(vertices, vertex_material, positions, normals, materials, lights, ambient,
                     camera, specular_model):
     """float64 (m, 6): base and extra of eq. (26) at each vertex of ``vertices``, with its
     vertex normal (see _store_parts)."""
-    P, N = vertex_points(vertices, positions, normals)
-    return light_points(P, N, vertex_material, materials, lights, ambient, camera,
-                        specular_model)
+    P, N = frame_buffers.empty((3, len(vertices))), frame_buffers.empty((3, len(vertices)))
+    vertex_points(vertices, positions, normals, P, N)
+    return _lit(P, N, vertex_material, materials, lights, ambient, camera, specular_model)
 
 
 @njit(cache=True, inline="always")  # per fragment: no call, no reference counts
