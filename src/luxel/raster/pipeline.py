@@ -167,17 +167,16 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     first light only the faces / vertices that won a pixel."""
     colours, slot = np.zeros((1, 6)), np.zeros(1, np.int32)
     if mode in (FLAT, GOURAUD):
-        ids = visible_faces(fragments.face, len(draw.faces))
         lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
         if mode == FLAT:
+            ids = visible_faces(fragments.face, len(draw.faces))
             colours = flat_colours(ids, draw.faces, draw.positions, draw.face_material, *lighting)
             slot = slots(ids, len(draw.faces))
         else:
-            vertices, vertex_material = visible_vertices(ids, draw.faces, draw.face_material,
-                                                         len(draw.positions))
+            vertices, vertex_material = visible_vertices(fragments.face, draw.faces,
+                                                         draw.face_material, len(draw.positions))
             colours = gouraud_colours(vertices, vertex_material, draw.positions, draw.normals,
                                       *lighting)
-            slot = slots(vertices, len(draw.positions))
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)

@@ -78,14 +78,18 @@ def visible_faces(face, n_faces):
     return np.flatnonzero(seen).astype(np.int32)
 
 
-@njit(cache=True)
-def visible_vertices(ids, faces, face_material, n_vertices):
-    """(vertex ids int32 (m,), their material int32 (m,)): the corners of the faces ``ids``,
-    each with the material of a visible face that uses it."""
+@njit(cache=True, parallel=True)
+def visible_vertices(face, faces, face_material, n_vertices):
+    """(vertex ids int32 (m,), their material int32 (m,)): the corners of the faces that own
+    a pixel of face (H, W), ascending, each with its face's material. (A DrawList vertex
+    belongs to one mesh and a mesh has one material, so all faces of a vertex give the
+    same one: threads that race to write it write the same value.)"""
     vm = np.full(n_vertices, -1, np.int32)
-    for f in ids:
-        for k in range(3):
-            vm[faces[f, k]] = face_material[f]
+    for r in prange(face.shape[0]):
+        for c in range(face.shape[1]):
+            f = face[r, c]
+            if f >= 0:
+                vm[faces[f, 0]] = vm[faces[f, 1]] = vm[faces[f, 2]] = face_material[f]
     vertices = np.flatnonzero(vm >= 0).astype(np.int32)
     return vertices, vm[vertices]
 
@@ -125,10 +129,11 @@ def vertex_points(vertices, positions, normals, P, N):
 
 
 @njit(cache=True, parallel=True)
-def light_points(P, N, material, materials, lights, ambient, camera, specular_model, out):
-    """out float64 (n, 6): base and extra of eq. (26) (see _store_parts) at points P with
-    unit normals N, float64 (3, n) each, and materials int32 (n,) — in parallel batches of
-    CHUNK through illuminate_batch."""
+def light_points(P, N, material, materials, lights, ambient, camera, specular_model, out,
+                 rows):
+    """out[rows[j]], float64 (6,): base and extra of eq. (26) (see _store_parts) at point j
+    of P with unit normal N, float64 (3, n) each, and material int32 (n,) — in parallel
+    batches of CHUNK through illuminate_batch."""
     n = P.shape[1]
     for chunk in prange((n + CHUNK - 1) // CHUNK):
         first = chunk * CHUNK
@@ -139,18 +144,13 @@ def light_points(P, N, material, materials, lights, ambient, camera, specular_mo
         for j in range(m):
             v = view_vector(camera, (p[0, j], p[1, j], p[2, j]))
             V[0, j], V[1, j], V[2, j] = v
-        rows = material[first:first + m]
+        mat = material[first:first + m]
         base, extra = np.empty((3, m)), np.empty((3, m))
-        illuminate_batch(p, normal, V, rows, materials, lights, ambient, specular_model, base, extra)
+        illuminate_batch(p, normal, V, mat, materials, lights, ambient, specular_model, base, extra)
         for j in range(m):
-            _store_parts(out, first + j, materials[rows[j]], (base[0, j], base[1, j], base[2, j]),
+            _store_parts(out, rows[first + j], materials[mat[j]],
+                         (base[0, j], base[1, j], base[2, j]),
                          (extra[0, j], extra[1, j], extra[2, j]))
-
-
-def _lit(P, N, material, materials, lights, ambient, camera, specular_model):
-    out = frame_buffers.empty((P.shape[1], 6))
-    light_points(P, N, material, materials, lights, ambient, camera, specular_model, out)
-    return out
 
 
 def flat_colours(ids, faces, positions, face_material, materials, lights, ambient, camera,
@@ -159,16 +159,22 @@ def flat_colours(ids, faces, positions, face_material, materials, lights, ambien
     with its face normal (see _store_parts)."""
     P, N = frame_buffers.empty((3, len(ids))), frame_buffers.empty((3, len(ids)))
     face_points(ids, faces, positions, P, N)
-    return _lit(P, N, face_material[ids], materials, lights, ambient, camera, specular_model)
+    out = frame_buffers.empty((len(ids), 6))
+    light_points(P, N, face_material[ids], materials, lights, ambient, camera, specular_model,
+                 out, np.arange(len(ids)))
+    return out
 
 
 def gouraud_colours(vertices, vertex_material, positions, normals, materials, lights, ambient,
                     camera, specular_model):
-    """float64 (m, 6): base and extra of eq. (26) at each vertex of ``vertices``, with its
-    vertex normal (see _store_parts)."""
+    """float64 (V, 6): row v, for each vertex v of ``vertices``, base and extra of eq. (26)
+    with its vertex normal (see _store_parts); other rows are not set (pool memory)."""
     P, N = frame_buffers.empty((3, len(vertices))), frame_buffers.empty((3, len(vertices)))
     vertex_points(vertices, positions, normals, P, N)
-    return _lit(P, N, vertex_material, materials, lights, ambient, camera, specular_model)
+    out = frame_buffers.empty((len(positions), 6))
+    light_points(P, N, vertex_material, materials, lights, ambient, camera, specular_model,
+                 out, vertices.astype(np.int64))
+    return out
 
 
 @njit(cache=True, inline="always")  # per fragment: no call, no reference counts
@@ -275,8 +281,9 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1].
 
-    colours (n, 6) hold base and extra per visible face (flat) or vertex (Gouraud), face
-    or vertex i at row slot[i]; texels is None for a frame without textures; clip (V, 4)
+    colours hold base and extra of each visible face f at row slot[f] (flat, (n, 6)) or of
+    each vertex v of a visible face at row v (Gouraud, (V, 6)); texels is None for a frame
+    without textures; clip (V, 4)
     are the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics).
 
@@ -331,7 +338,7 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
         else:
             for k in range(n):
                 f = frag_face[k]
-                i, j, l = slot[faces[f, 0]], slot[faces[f, 1]], slot[faces[f, 2]]
+                i, j, l = faces[f, 0], faces[f, 1], faces[f, 2]
                 b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
                 for ch in range(3):
                     base[ch, k] = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
