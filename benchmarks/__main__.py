@@ -14,8 +14,9 @@ Cases (a peer that is not installed is reported at the start and its side skippe
             vs POV-Ray's whole process on the same scene.
   memory    peak RSS of a fresh process rendering the dragon at 1920x1080 (Phong).
 
-Timing: every side is warmed up first, then the sides alternate (A B A B ...) for N
-repetitions (7, or 3 with --quick) and the median is reported. Images are compared in
+Timing: every side is warmed up first, then the sides alternate (A B C, B C A, C A B, ...:
+each turn starts one side later) for N repetitions (7, or 3 with --quick; 3x as many for
+the raster frames, which take milliseconds) and the median is reported. Images are compared in
 uint8: the mean absolute difference (over channels and pixels) and the fraction of pixels
 with some channel more than 3/255 apart. Not a test: numbers depend on the machine.
 """
@@ -46,19 +47,24 @@ ROOT = HERE.parent
 CASES = ("raster", "raytrace", "primary", "startup", "memory")
 QUICK_CASES = ("raster", "raytrace", "startup")
 THREADS = 2
+RASTER_REPEATS = 3  # the raster case takes 3x the repetitions: its frames are milliseconds
 WARN_LEVELS = 2.0  # mean abs difference (uint8 levels) above which the images "disagree"
 
 
 # ---------------------------------------------------------------- measuring helpers
 
 def alternate(sides, repeats):
-    """Call each side once (warm-up), then all of them in turn ``repeats`` times.
+    """Call each side once (warm-up), then all of them in turn ``repeats`` times, the turn
+    starting one side later each time, so that no side always follows the same one (a
+    side that runs after another program's frame finds its threads asleep and the caches
+    cold: on this machine that adds 10-25 % to a short frame).
     sides: {name: fn() -> (result, seconds)}. Returns {name: (last result, median ms)}."""
     last = {name: fn()[0] for name, fn in sides.items()}
     times = {name: [] for name in sides}
-    for _ in range(repeats):
-        for name, fn in sides.items():
-            last[name], seconds = fn()
+    names = list(sides)
+    for r in range(repeats):
+        for name in names[r % len(names):] + names[:r % len(names)]:
+            last[name], seconds = sides[name]()
             times[name].append(seconds * 1000.0)
     return {name: (last[name], statistics.median(times[name])) for name in sides}
 
@@ -167,7 +173,7 @@ def case_raster(report, peers, quick, repeats, images):
                      for m in ("phong", "flat", "gouraud")}
             if gl is not None:
                 sides["gl"] = lambda: (lambda r: (r, r[2]))(gl.frame(camera, width, height))
-            got = alternate(sides, repeats)
+            got = alternate(sides, RASTER_REPEATS * repeats)  # short frames: more turns
             frame, luxel_ms = got["phong"]
             note = f"flat {ms(got['flat'][1])}, gouraud {ms(got['gouraud'][1])} ms"
             case = f"raster phong {name} {mesh.triangle_count // 1000}k {width}x{height}"
