@@ -192,7 +192,12 @@ def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order()
     for r in range(RANGES):
         mine = np.flatnonzero(order[r * size:(r + 1) * size] != SKIP) + r * size
         drawn[r * size:r * size + len(mine)], n_drawn[r] = mine, len(mine)
-    start, items = bin_triangles(drawn, n_drawn, box.astype(np.int32), tiles_x, tiles_y)
+    count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)  # ... and their tiles
+    for r in range(RANGES):
+        for t in drawn[r * size:r * size + n_drawn[r]]:
+            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+                count[r, ty * tiles_x + box[t, 0] // TILE:ty * tiles_x + box[t, 2] // TILE + 1] += 1
+    start, items = bin_triangles(drawn, n_drawn, count, box.astype(np.int32), tiles_x)
     for k in range(tiles_x * tiles_y):
         tx, ty = k % tiles_x, k // tiles_x
         overlaps = ((box[:, 0] // TILE <= tx) & (tx <= box[:, 2] // TILE)
@@ -201,14 +206,18 @@ def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order()
 
 
 def test_setup_lists_the_drawn_triangles_range_by_range():
-    from luxel.raster.rasterize import AS_IS, RANGES, SKIP, SWAPPED, range_size, setup_triangles
+    from luxel.raster.rasterize import (AS_IS, RANGES, SKIP, SWAPPED, TILE, range_size,
+                                        setup_triangles)
     n, width, height = 5003, 320, 240
     fixed = RNG.integers(-20 * 256, 340 * 256, size=(900, 2)).astype(np.int64)
     tris = RNG.integers(0, 900, size=(n, 3)).astype(np.int32)
     skip = RNG.random(n) < 0.1
     order, box = np.empty(n, np.int8), np.empty((n, 4), np.int32)
     drawn, n_drawn = np.empty(n, np.int32), np.empty(RANGES, np.int64)
-    setup_triangles(fixed, tris, skip, width, height, True, order, box, drawn, n_drawn)
+    tiles_x, tiles_y = -(-width // TILE), -(-height // TILE)
+    count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)
+    setup_triangles(fixed, tris, skip, width, height, True, order, box, drawn, n_drawn, tiles_x,
+                    count)
     a, b, c = (fixed[tris[:, k]] for k in range(3))
     area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     assert not (order[(area <= 0) | skip] != SKIP).any()  # culled, degenerate or skipped
@@ -218,3 +227,8 @@ def test_setup_lists_the_drawn_triangles_range_by_range():
     for r in range(RANGES):
         expect = np.flatnonzero(order[r * size:(r + 1) * size] != SKIP) + r * size
         assert np.array_equal(drawn[r * size:r * size + n_drawn[r]], expect)
+        tiles = np.zeros(tiles_x * tiles_y, np.int64)
+        for t in expect:
+            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
+                tiles[ty * tiles_x + box[t, 0] // TILE:ty * tiles_x + box[t, 2] // TILE + 1] += 1
+        assert np.array_equal(count[r], tiles)

@@ -146,11 +146,11 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     n = len(triangles)
     order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
     drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
-    setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
-                    n_drawn)
     tiles_x = (width + TILE - 1) // TILE
-    tiles_y = (height + TILE - 1) // TILE
-    start, items = bin_triangles(drawn, n_drawn, box, tiles_x, tiles_y)
+    tile_count = np.zeros((RANGES, tiles_x * ((height + TILE - 1) // TILE)), np.int64)
+    setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
+                    n_drawn, tiles_x, tile_count)
+    start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x)
     face = frame_buffers.empty((height, width), np.int32)  # each tile clears its own pixels
     depth = frame_buffers.empty((height, width), np.float32)
     coverage = frame_buffers.empty((height, width), np.int32)

@@ -49,15 +49,19 @@ def range_size(n):
 
 
 @njit(cache=True, parallel=True)
-def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn):
-    """Orientation and scissored pixel box of every triangle, and the list of those drawn.
+def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn,
+                    tiles_x, tile_count):
+    """Orientation and scissored pixel box of every triangle, the list of those drawn, and
+    how many of them each screen tile gets (binning's first half, while the box is at hand).
 
     fixed: int64 (N, 2) snapped window x, y in 1/SUBPIXEL pixels; tris: int32 (T, 3);
     skip: bool (T,) triangles handled elsewhere (clipped) or not at all.
     Writes order int8 (T,) SKIP | AS_IS | SWAPPED and, where it is not SKIP, box int32
     (T, 4) x0, y0, x1, y1 inclusive, in pixels with y up; and, range by range (range r
     is triangles r·size ... (r + 1)·size − 1, size = range_size(T)), the triangles that
-    draw, in order: drawn[r·size : r·size + n_drawn[r]] (drawn int32 (T,), n_drawn (RANGES,)).
+    draw, in order: drawn[r·size : r·size + n_drawn[r]] (drawn int32 (T,), n_drawn (RANGES,));
+    and tile_count int64 (RANGES, tiles), zero on entry: range r's drawn triangles whose box
+    touches tile k = ty * tiles_x + tx.
     """
     half = SUBPIXEL // 2
     n = tris.shape[0]
@@ -88,6 +92,9 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
             box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
             drawn[k] = t
             k += 1
+            for ty in range(y0 // TILE, y1 // TILE + 1):
+                for tx in range(x0 // TILE, x1 // TILE + 1):
+                    tile_count[r, ty * tiles_x + tx] += 1
         n_drawn[r] = k - r * size
 
 
@@ -104,24 +111,17 @@ def scattered(n):
 
 
 @njit(cache=True, parallel=True)
-def bin_triangles(drawn, n_drawn, box, tiles_x, tiles_y):
+def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x):
     """List each drawn triangle in every tile its box overlaps, keeping submission order.
 
-    drawn, n_drawn: setup_triangles' lists of drawn triangles, range by range. Returns
-    (start int64 (tiles + 1,), items int32): tile k's triangles are
-    items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. The ranges are counted and
-    then listed in parallel; each tile holds range 0's triangles, then range 1's, ..., so
-    the order is still submission order.
+    drawn, n_drawn, tile_count: setup_triangles' lists of drawn triangles and their count
+    per tile, range by range. Returns (start int64 (tiles + 1,), items int32): tile k's
+    triangles are items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. Each tile
+    holds range 0's triangles, then range 1's, ..., so the order is still submission
+    order, and the ranges are listed in parallel.
     """
-    n_tiles = tiles_x * tiles_y
+    n_tiles = tile_count.shape[1]
     size = range_size(drawn.shape[0])
-    count = np.zeros((RANGES, n_tiles), np.int64)
-    for r in prange(RANGES):
-        for m in range(r * size, r * size + n_drawn[r]):
-            t = drawn[m]
-            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-                for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
-                    count[r, ty * tiles_x + tx] += 1
     start = np.empty(n_tiles + 1, np.int64)
     fill = np.empty((RANGES, n_tiles), np.int64)  # where range r writes next in tile k
     total = 0
@@ -129,7 +129,7 @@ def bin_triangles(drawn, n_drawn, box, tiles_x, tiles_y):
         start[k] = total
         for r in range(RANGES):
             fill[r, k] = total
-            total += count[r, k]
+            total += tile_count[r, k]
     start[n_tiles] = total
     items = np.empty(total, np.int32)
     for r in prange(RANGES):
