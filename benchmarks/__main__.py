@@ -520,7 +520,8 @@ def write_results(report, described, argv):
         f"Same scene, resolution and thread count on both sides ({THREADS} threads: luxel's "
         f"Numba threads, LP_NUM_THREADS={THREADS} for llvmpipe, +WT{THREADS} for POV-Ray, the "
         f"rays split over {THREADS} threads for Embree). Medians of 7 alternating repetitions "
-        "after a warm-up. "
+        f"({7 * RASTER_REPEATS} for the raster frames) after a warm-up, each turn starting one "
+        "side later. "
         "Image agreement in uint8 levels: mad = mean absolute difference, and the share of "
         "pixels with a channel more than 3 levels apart.",
         "",
