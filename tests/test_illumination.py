@@ -209,7 +209,7 @@ def test_setup_lists_the_drawn_triangles_range_by_range():
     from luxel.raster.rasterize import (AS_IS, RANGES, SKIP, SWAPPED, TILE, range_size,
                                         setup_triangles)
     n, width, height = 5003, 320, 240
-    fixed = RNG.integers(-20 * 256, 340 * 256, size=(900, 2)).astype(np.int64)
+    fixed = RNG.integers(-20 * 256, 340 * 256, size=(900, 2)).astype(np.int32)
     tris = RNG.integers(0, 900, size=(n, 3)).astype(np.int32)
     skip = RNG.random(n) < 0.1
     order, box = np.empty(n, np.int8), np.empty((n, 4), np.int32)
@@ -218,7 +218,7 @@ def test_setup_lists_the_drawn_triangles_range_by_range():
     count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)
     setup_triangles(fixed, tris, skip, width, height, True, order, box, drawn, n_drawn, tiles_x,
                     count)
-    a, b, c = (fixed[tris[:, k]] for k in range(3))
+    a, b, c = (fixed[tris[:, k]].astype(np.int64) for k in range(3))
     area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     assert not (order[(area <= 0) | skip] != SKIP).any()  # culled, degenerate or skipped
     assert set(order[area > 0].tolist()) <= {SKIP, AS_IS} and (order == AS_IS).sum() > n // 4

@@ -53,14 +53,15 @@ def guard_band(width, height):
 @njit(cache=True, inline="always")
 def _window(clip, v, viewport, limit, window, fixed):
     """window[v] = (x_w, y_w, z_w, 1/w) of clip[v]; fixed[v] = x_w, y_w snapped to
-    1/SUBPIXEL pixel (clamped to ±limit: only vertices clipping discards go beyond)."""
+    1/SUBPIXEL pixel (clamped to ±limit: only vertices clipping discards go beyond), as
+    int32: |fixed| <= 2 GUARD_PIXELS · SUBPIXEL = 2^24, half the bytes of int64 to fetch."""
     w = clip[v, 3]
     inv_w = 1.0 / w if w != 0.0 else 0.0
     for k in range(3):
         window[v, k] = viewport[k, k] * (clip[v, k] * inv_w) + viewport[k, 3]
     window[v, 3] = inv_w
     for k in range(2):
-        fixed[v, k] = np.int64(np.rint(min(max(window[v, k], -limit), limit) * SUBPIXEL))
+        fixed[v, k] = np.int32(np.rint(min(max(window[v, k], -limit), limit) * SUBPIXEL))
 
 
 @njit(cache=True, parallel=True)
@@ -79,7 +80,7 @@ def vertex_stage(positions, view_projection, width, height):
     every vertex of a face that needs no clipping uses — one pass over the vertices."""
     n = len(positions)
     out = (frame_buffers.empty((n, 4), np.float64), frame_buffers.empty(n, np.uint8),
-           frame_buffers.empty((n, 4), np.float64), frame_buffers.empty((n, 2), np.int64))
+           frame_buffers.empty((n, 4), np.float64), frame_buffers.empty((n, 2), np.int32))
     _vertices(positions, np.ascontiguousarray(view_projection, dtype=np.float64),
               guard_band(width, height), T.viewport(width, height), 2.0 * GUARD_PIXELS, *out)
     return out
@@ -109,7 +110,7 @@ def clip_stage(clip, codes, faces, width, height):
 @njit(cache=True, parallel=True)
 def _to_window(clip, viewport, limit):
     window = np.empty_like(clip)
-    fixed = np.empty((clip.shape[0], 2), np.int64)
+    fixed = np.empty((clip.shape[0], 2), np.int32)
     for v in prange(clip.shape[0]):
         _window(clip, v, viewport, limit, window, fixed)
     return window, fixed
@@ -118,7 +119,7 @@ def _to_window(clip, viewport, limit):
 def viewport_stage(clip, width, height):
     """Clip (N, 4) → window (N, 4): x_w, y_w (y up), z_w in [0, 1] by ``transforms.viewport``
     after the divide by w, and 1/w (SPEC §1); plus x_w, y_w snapped to 1/SUBPIXEL of a pixel
-    as int64 (N, 2), the coordinates coverage is decided on. (The vertex stage does this for
+    as int32 (N, 2), the coordinates coverage is decided on. (The vertex stage does this for
     the mesh's own vertices; here it is done for the vertices clipping adds.)"""
     return _to_window(clip, T.viewport(width, height), 2.0 * GUARD_PIXELS)
 

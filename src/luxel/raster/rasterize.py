@@ -54,7 +54,8 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
     """Orientation and scissored pixel box of every triangle, the list of those drawn, and
     how many of them each screen tile gets (binning's first half, while the box is at hand).
 
-    fixed: int64 (N, 2) snapped window x, y in 1/SUBPIXEL pixels; tris: int32 (T, 3);
+    fixed: int32 (N, 2) snapped window x, y in 1/SUBPIXEL pixels (edge products are
+    formed in int64); tris: int32 (T, 3);
     skip: bool (T,) triangles handled elsewhere (clipped) or not at all.
     Writes order int8 (T,) SKIP | AS_IS | SWAPPED and, where it is not SKIP, box int32
     (T, 4) x0, y0, x1, y1 inclusive, in pixels with y up; and, range by range (range r
@@ -73,9 +74,9 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
             if skip[t]:
                 continue
             a, b, c = tris[t, 0], tris[t, 1], tris[t, 2]
-            ax, ay = fixed[a, 0], fixed[a, 1]
-            bx, by = fixed[b, 0], fixed[b, 1]
-            cx, cy = fixed[c, 0], fixed[c, 1]
+            ax, ay = np.int64(fixed[a, 0]), np.int64(fixed[a, 1])
+            bx, by = np.int64(fixed[b, 0]), np.int64(fixed[b, 1])
+            cx, cy = np.int64(fixed[c, 0]), np.int64(fixed[c, 1])
             area = (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
             if area == 0:
                 continue  # zero-area triangles draw nothing
@@ -192,9 +193,9 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
     i0 = tri[0]
     i1 = tri[2] if flip else tri[1]
     i2 = tri[1] if flip else tri[2]
-    X0, Y0 = fixed[i0, 0], fixed[i0, 1]
-    X1, Y1 = fixed[i1, 0], fixed[i1, 1]
-    X2, Y2 = fixed[i2, 0], fixed[i2, 1]
+    X0, Y0 = np.int64(fixed[i0, 0]), np.int64(fixed[i0, 1])
+    X1, Y1 = np.int64(fixed[i1, 0]), np.int64(fixed[i1, 1])
+    X2, Y2 = np.int64(fixed[i2, 0]), np.int64(fixed[i2, 1])
     # Integer edge functions E_k(p) for the edge opposite vertex k, positive inside.
     # E(p) = (bx − ax)(py − ay) − (by − ay)(px − ax) for the edge a → b.
     px = np.int64(bx0) * SUBPIXEL + SUBPIXEL // 2
