@@ -23,12 +23,12 @@ material keeps the single clamped sum (extra = 0).
 import numpy as np
 from numba import njit, prange
 
+from ..buffers import frame_buffers
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
-from ..buffers import frame_buffers
-from .rasterize import scattered
+from .schedule import scattered
 
 FLAT = 0
 GOURAUD = 1
