@@ -232,16 +232,3 @@ def test_setup_lists_the_drawn_triangles_range_by_range():
             for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
                 tiles[ty * tiles_x + box[t, 0] // TILE:ty * tiles_x + box[t, 2] // TILE + 1] += 1
         assert np.array_equal(count[r], tiles)
-
-
-def test_dealing_regions_to_lanes_covers_each_once_and_balances_the_work():
-    from luxel.raster.schedule import deal
-    work = RNG.exponential(size=301) ** 2  # uneven: a few heavy regions
-    for lanes in (1, 2, 3, 8):
-        start, regions = deal(work, lanes)
-        assert len(start) == lanes + 1 and start[0] == 0 and start[-1] == len(work)
-        assert np.array_equal(np.sort(regions), np.arange(len(work)))
-        loads = [work[regions[start[i]:start[i + 1]]].sum() for i in range(lanes)]
-        assert max(loads) <= work.sum() / lanes + work.max()  # list scheduling's bound
-    start, regions = deal(np.ones(3), 8)  # more lanes than regions: one region each
-    assert len(start) == 4 and sorted(regions) == [0, 1, 2]

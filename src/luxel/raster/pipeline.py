@@ -11,14 +11,13 @@ barycentrics in its face) and never see a triangle's screen position.
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from numba import njit, prange
 
 from .. import transforms as T
 from ..buffers import frame_buffers
-from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from ..shading.textures import pack_textures
+from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import RANGES, SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
 from .shade import (FLAT, GOURAUD, flat_colours, gouraud_colours, shade_fragments, slots,
@@ -160,7 +159,7 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
                     n_faces, source, face, depth, coverage, tri_material, materials, uv,
-                    cutouts, table, n_levels, has_alpha, numba.get_num_threads())
+                    cutouts, table, n_levels, has_alpha)
     return Fragments(face, depth, coverage)
 
 

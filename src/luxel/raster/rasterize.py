@@ -7,8 +7,8 @@ Three named steps, each a Numba kernel:
    pixel bounding box, scissored to the viewport; and the list of triangles that draw.
 2. ``bin_triangles`` — each drawn triangle is listed, in submission order, in every
    TILE x TILE screen tile its box touches.
-3. ``rasterize_tiles`` — tiles in parallel, dealt to the threads by their estimated
-   work; each clears its pixels, then draws its triangles in order: exact
+3. ``rasterize_tiles`` — tiles in parallel; each clears its pixels, then draws its
+   triangles in order: exact
    integer edge tests at pixel centres with the left/bottom fill rule, the z-buffer
    test (GL_LESS), and, for the fragment that wins, the scene face it belongs to.
 
@@ -27,7 +27,7 @@ from numba import njit, prange
 
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
-from .schedule import deal
+from .schedule import scattered
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
@@ -255,9 +255,8 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
 @njit(cache=True, parallel=True)
 def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, width, height,
                     n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
-                    texels, table, n_levels, texture_alpha, threads):
-    """Tiles in parallel (each owns its pixels, so no two threads write one pixel), dealt
-    to ``threads`` lanes by their estimated work (schedule.deal).
+                    texels, table, n_levels, texture_alpha):
+    """Tiles in parallel (each owns its pixels, so no two threads write one pixel).
 
     face_id int32 (H, W) (the scene face seen: triangle t < n_faces is face t, a clipped
     piece t is face source[t − n_faces]), depth float32 (H, W) and coverage int32 (H, W)
@@ -267,34 +266,28 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
     the packed textures.
     """
     n_tiles = start.shape[0] - 1
-    # A tile costs about one unit per triangle and per 64 pixels it clears (measured).
-    work = np.empty(n_tiles)
-    for k in range(n_tiles):
-        w = min(TILE, width - (k % tiles_x) * TILE) * min(TILE, height - (k // tiles_x) * TILE)
-        work[k] = (start[k + 1] - start[k]) + w / 64.0
-    lane_start, tiles = deal(work, threads)
-    for lane in prange(lane_start.shape[0] - 1):  # one lane per thread
-        for j in range(lane_start[lane], lane_start[lane + 1]):
-            k = tiles[j]
-            tx0 = (k % tiles_x) * TILE
-            ty0 = (k // tiles_x) * TILE
-            tx1 = min(tx0 + TILE, width) - 1
-            ty1 = min(ty0 + TILE, height) - 1
-            for row in range(height - 1 - ty1, height - ty0):  # clear the tile (rows: y down)
-                for col in range(tx0, tx1 + 1):
-                    face_id[row, col] = -1
-                for col in range(tx0, tx1 + 1):
-                    depth[row, col] = 1.0
-                for col in range(tx0, tx1 + 1):
-                    coverage[row, col] = 0
-            for m in range(start[k], start[k + 1]):
-                t = items[m]
-                material = materials[tri_material[t]]
-                tex = int(material[MAT_TEXTURE])
-                alpha_test = tex >= 0 and texture_alpha[tex]
-                face = t if t < n_faces else source[t - n_faces]
-                _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
-                                    max(box[t, 0], tx0), max(box[t, 1], ty0),
-                                    min(box[t, 2], tx1), min(box[t, 3], ty1), height,
-                                    face_id, depth, coverage, material, uv, texels, table,
-                                    n_levels, alpha_test)
+    tiles = scattered(n_tiles)
+    for j in prange(n_tiles):
+        k = tiles[j]
+        tx0 = (k % tiles_x) * TILE
+        ty0 = (k // tiles_x) * TILE
+        tx1 = min(tx0 + TILE, width) - 1
+        ty1 = min(ty0 + TILE, height) - 1
+        for row in range(height - 1 - ty1, height - ty0):  # clear the tile (rows: y down)
+            for col in range(tx0, tx1 + 1):
+                face_id[row, col] = -1
+            for col in range(tx0, tx1 + 1):
+                depth[row, col] = 1.0
+            for col in range(tx0, tx1 + 1):
+                coverage[row, col] = 0
+        for m in range(start[k], start[k + 1]):
+            t = items[m]
+            material = materials[tri_material[t]]
+            tex = int(material[MAT_TEXTURE])
+            alpha_test = tex >= 0 and texture_alpha[tex]
+            face = t if t < n_faces else source[t - n_faces]
+            _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
+                                max(box[t, 0], tx0), max(box[t, 1], ty0),
+                                min(box[t, 2], tx1), min(box[t, 3], ty1), height,
+                                face_id, depth, coverage, material, uv, texels, table,
+                                n_levels, alpha_test)
