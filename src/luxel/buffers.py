@@ -70,10 +70,5 @@ class BufferPool:
         with self._lock:
             return sum(b.nbytes for b in self._buffers)
 
-    def clear(self):
-        """Forget every buffer (memory in use stays valid until its user drops it)."""
-        with self._lock:
-            self._buffers.clear()
-
 
 frame_buffers = BufferPool(max_bytes=768 << 20)

@@ -161,7 +161,7 @@ def flat_colours(ids, faces, positions, face_material, materials, lights, ambien
     face_points(ids, faces, positions, P, N)
     out = frame_buffers.empty((len(ids), 6))
     light_points(P, N, face_material[ids], materials, lights, ambient, camera, specular_model,
-                 out, np.arange(len(ids)))
+                 out, np.arange(len(ids), dtype=np.int32))
     return out
 
 
@@ -173,7 +173,7 @@ def gouraud_colours(vertices, vertex_material, positions, normals, materials, li
     vertex_points(vertices, positions, normals, P, N)
     out = frame_buffers.empty((len(positions), 6))
     light_points(P, N, vertex_material, materials, lights, ambient, camera, specular_model,
-                 out, vertices.astype(np.int64))
+                 out, vertices)
     return out
 
 
