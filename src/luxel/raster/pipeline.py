@@ -19,7 +19,8 @@ from ..buffers import frame_buffers
 from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
-from .rasterize import RANGES, SUBPIXEL, TILE, bin_triangles, rasterize_tiles, setup_triangles
+from .rasterize import (RANGES, SUBPIXEL, TILE, bin_triangles, clear_fragments, rasterize_tiles,
+                        setup_triangles)
 from .shade import (FLAT, GOURAUD, flat_colours, gouraud_colours, shade_fragments, slots,
                     visible_faces, visible_vertices)
 
@@ -152,9 +153,10 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
                     n_drawn, tiles_x, tile_count)
     start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x)
-    face = frame_buffers.empty((height, width), np.int32)  # each tile clears its own pixels
+    face = frame_buffers.empty((height, width), np.int32)
     depth = frame_buffers.empty((height, width), np.float32)
     coverage = frame_buffers.empty((height, width), np.int32)
+    clear_fragments(face, depth, coverage)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,

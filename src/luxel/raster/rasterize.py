@@ -7,8 +7,8 @@ Three named steps, each a Numba kernel:
    pixel bounding box, scissored to the viewport; and the list of triangles that draw.
 2. ``bin_triangles`` — each drawn triangle is listed, in submission order, in every
    TILE x TILE screen tile its box touches.
-3. ``rasterize_tiles`` — tiles in parallel; each clears its pixels, then draws its
-   triangles in order: exact
+3. ``rasterize_tiles`` — tiles in parallel (on buffers ``clear_fragments`` has
+   cleared); each draws its triangles in order: exact
    integer edge tests at pixel centres with the left/bottom fill rule, the z-buffer
    test (GL_LESS), and, for the fragment that wins, the scene face it belongs to.
 
@@ -253,6 +253,19 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
 
 
 @njit(cache=True, parallel=True)
+def clear_fragments(face_id, depth, coverage):
+    """face_id = −1, depth = 1.0 (the far plane), coverage = 0, all (H, W), rows in parallel.
+    (Whole rows are streamed: clearing each tile's 64-pixel row pieces measured 4x slower.)"""
+    for row in prange(face_id.shape[0]):
+        for col in range(face_id.shape[1]):
+            face_id[row, col] = -1
+        for col in range(face_id.shape[1]):
+            depth[row, col] = 1.0
+        for col in range(face_id.shape[1]):
+            coverage[row, col] = 0
+
+
+@njit(cache=True, parallel=True)
 def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, width, height,
                     n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
                     texels, table, n_levels, texture_alpha):
@@ -273,13 +286,6 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
         ty0 = (k // tiles_x) * TILE
         tx1 = min(tx0 + TILE, width) - 1
         ty1 = min(ty0 + TILE, height) - 1
-        for row in range(height - 1 - ty1, height - ty0):  # clear the tile (rows: y down)
-            for col in range(tx0, tx1 + 1):
-                face_id[row, col] = -1
-            for col in range(tx0, tx1 + 1):
-                depth[row, col] = 1.0
-            for col in range(tx0, tx1 + 1):
-                coverage[row, col] = 0
         for m in range(start[k], start[k + 1]):
             t = items[m]
             material = materials[tri_material[t]]
