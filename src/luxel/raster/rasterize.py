@@ -25,6 +25,7 @@ face and the pixel (``perspective_barycentrics``), so the fragment buffer stays 
 import numpy as np
 from numba import njit, prange
 
+from ..prefetch import AHEAD, prefetch_corners
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
 from .schedule import scattered
@@ -68,7 +69,10 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
     size = range_size(n)
     for r in prange(RANGES):
         k = r * size
-        for t in range(r * size, min(n, (r + 1) * size)):
+        end = min(n, (r + 1) * size)
+        for t in range(r * size, end):
+            if t + AHEAD < end:
+                prefetch_corners(fixed, tris, t + AHEAD)
             order[t] = SKIP
             if skip[t]:
                 continue
@@ -287,6 +291,9 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
         tx1 = min(tx0 + TILE, width) - 1
         ty1 = min(ty0 + TILE, height) - 1
         for m in range(start[k], start[k + 1]):
+            if m + AHEAD < start[k + 1]:
+                prefetch_corners(fixed, tris, items[m + AHEAD])
+                prefetch_corners(window, tris, items[m + AHEAD])
             t = items[m]
             material = materials[tri_material[t]]
             tex = int(material[MAT_TEXTURE])

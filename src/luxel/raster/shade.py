@@ -24,6 +24,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..buffers import frame_buffers
+from ..prefetch import AHEAD, prefetch_corners
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
@@ -257,11 +258,29 @@ def texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels, table, n_lev
 
 
 @njit(cache=True)
+def barycentrics(frag_face, row, column, width, height, faces, clip, bary):
+    """bary float64 (3, n): the perspective barycentrics (perspective_barycentrics) of each
+    fragment, face frag_face int32 (n,) at pixel row, column int32 (n,) of a width x height
+    image, whose clip coordinates are clip (V, 4)."""
+    n = frag_face.shape[0]
+    for k in range(n):
+        if k + AHEAD < n:
+            prefetch_corners(clip, faces, frag_face[k + AHEAD])
+        bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
+            face_adjugate(clip, faces, frag_face[k]), 2.0 * (column[k] + 0.5) / width - 1.0,
+            2.0 * (height - row[k] - 0.5) / height - 1.0)
+
+
+@njit(cache=True)
 def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
     """Phong's interpolation step for a batch of fragments: P (the interpolated world
     position), N (the interpolated normal, renormalised) and V (towards the viewer),
     float64 (3, n) each, from frag_face int32 (n,) and bary float64 (3, n)."""
-    for k in range(frag_face.shape[0]):
+    count = frag_face.shape[0]
+    for k in range(count):
+        if k + AHEAD < count:
+            prefetch_corners(positions, faces, frag_face[k + AHEAD])
+            prefetch_corners(normals, faces, frag_face[k + AHEAD])
         f = frag_face[k]
         b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
         p = _interpolate(positions, faces, f, b0, b1, b2, 0)
@@ -309,19 +328,16 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
         # 1. The fragments: pixel, face, material, perspective barycentrics.
         row, column = np.empty(n, np.int32), np.empty(n, np.int32)
         frag_face, frag_material = np.empty(n, np.int32), np.empty(n, np.int32)
-        bary = np.empty((3, n))
         k = 0
         for r in range(top, bottom):
-            py = 2.0 * (H - r - 0.5) / H - 1.0  # NDC y of the row's pixel centres (y up)
             for c in range(W):
                 f = face[r, c]
-                if f < 0:
-                    continue
-                row[k], column[k], frag_face[k], frag_material[k] = r, c, f, face_material[f]
-                if mode != FLAT:  # a flat colour needs no barycentrics
-                    bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
-                        face_adjugate(clip, faces, f), 2.0 * (c + 0.5) / W - 1.0, py)
-                k += 1
+                if f >= 0:
+                    row[k], column[k], frag_face[k], frag_material[k] = r, c, f, face_material[f]
+                    k += 1
+        bary = np.empty((3, n))
+        if mode != FLAT:  # a flat colour needs no barycentrics
+            barycentrics(frag_face, row, column, W, H, faces, clip, bary)
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
@@ -337,6 +353,8 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
                     base[ch, k], extra[ch, k] = colours[i, ch], colours[i, 3 + ch]
         else:
             for k in range(n):
+                if k + AHEAD < n:
+                    prefetch_corners(colours, faces, frag_face[k + AHEAD])
                 f = frag_face[k]
                 i, j, l = faces[f, 0], faces[f, 1], faces[f, 2]
                 b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
