@@ -4,14 +4,15 @@ A fragment is a pixel and the face it sees; its perspective-correct barycentrics
 b0, b1, b2 in that face are recovered from the face's clip coordinates
 (``perspective_barycentrics``). Each mode is a small function of one fragment:
 
-- flat:    the model once per face, at its centroid with its face normal;
+- flat:    the model once per face, at its centroid with its face normal (evaluated once
+           per run of a row's pixels on the face: the same value every time);
 - gouraud: the model at each vertex with the vertex normal, clamped to [0, 1],
            interpolated with the (perspective-correct) barycentrics;
 - phong:   position and normal interpolated, the normal renormalised, the model at
            every pixel.
 
-Per-face and per-vertex colours are computed only for faces that won a pixel, so
-every mode shades at most what is visible.
+Gouraud's per-vertex colours are computed only for the corners of faces that won a
+pixel, so every mode shades only what is visible.
 
 Textures (SPEC §5) are sampled per pixel in every mode, and multiply the model's
 ``base`` (ka Ia + diffuse) while the ``extra`` (emission + specular) is added after.
@@ -68,18 +69,6 @@ def _store_parts(out, i, material, base, extra):
 
 
 @njit(cache=True, parallel=True)
-def visible_faces(face, n_faces):
-    """int32 (n,): the faces that own at least one pixel of face (H, W), ascending."""
-    seen = np.zeros(n_faces, np.bool_)
-    for r in prange(face.shape[0]):
-        for c in range(face.shape[1]):
-            f = face[r, c]
-            if f >= 0:
-                seen[f] = True  # every thread writes the same value: no race that matters
-    return np.flatnonzero(seen).astype(np.int32)
-
-
-@njit(cache=True, parallel=True)
 def visible_vertices(face, faces, face_material, n_vertices):
     """(vertex ids int32 (m,), their material int32 (m,)): the corners of the faces that own
     a pixel of face (H, W), ascending, each with its face's material. (A DrawList vertex
@@ -95,29 +84,7 @@ def visible_vertices(face, faces, face_material, n_vertices):
     return vertices, vm[vertices]
 
 
-def slots(ids, n):
-    """int32 (n,) with slot[ids[k]] = k: where each visible face or vertex keeps its colour
-    in a compact table (entries of the others are never read)."""
-    slot = np.empty(n, np.int32)
-    slot[ids] = np.arange(len(ids), dtype=np.int32)
-    return slot
-
-
-CHUNK = 256  # points lit per illuminate_batch call in the per-face / per-vertex modes
-
-
-@njit(cache=True, parallel=True)
-def face_points(ids, faces, positions, P, N):
-    """Each face of ``ids``: its centroid and unit face normal, into P and N, float64 (3, n)."""
-    for j in prange(ids.shape[0]):
-        f = ids[j]
-        a = _row3(positions, faces[f, 0])
-        b = _row3(positions, faces[f, 1])
-        c = _row3(positions, faces[f, 2])
-        p = ((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0)
-        n_ = normalize(cross(sub(b, a), sub(c, a)))
-        for k in range(3):
-            P[k, j], N[k, j] = p[k], n_[k]
+CHUNK = 256  # vertices lit per illuminate_batch call in Gouraud mode
 
 
 @njit(cache=True, parallel=True)
@@ -152,18 +119,6 @@ def light_points(P, N, material, materials, lights, ambient, camera, specular_mo
             _store_parts(out, rows[first + j], materials[mat[j]],
                          (base[0, j], base[1, j], base[2, j]),
                          (extra[0, j], extra[1, j], extra[2, j]))
-
-
-def flat_colours(ids, faces, positions, face_material, materials, lights, ambient, camera,
-                 specular_model):
-    """float64 (n, 6): base and extra of eq. (26) at the centroid of each face of ``ids``,
-    with its face normal (see _store_parts)."""
-    P, N = frame_buffers.empty((3, len(ids))), frame_buffers.empty((3, len(ids)))
-    face_points(ids, faces, positions, P, N)
-    out = frame_buffers.empty((len(ids), 6))
-    light_points(P, N, face_material[ids], materials, lights, ambient, camera, specular_model,
-                 out, np.arange(len(ids), dtype=np.int32))
-    return out
 
 
 def gouraud_colours(vertices, vertex_material, positions, normals, materials, lights, ambient,
@@ -290,19 +245,63 @@ def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
             P[c, k], N[c, k], V[c, k] = p[c], n[c], v[c]
 
 
+@njit(cache=True)
+def flat_parts(frag_face, frag_material, faces, positions, camera, materials, lights, ambient,
+               specular_model, base, extra):
+    """Flat's step for a batch of fragments, faces frag_face int32 (n,) of material
+    frag_material: base and extra, float64 (3, n), of eq. (26) at each fragment's face
+    centroid with the face normal, clamped as _store_parts does — the same for every pixel
+    of a face. The model is evaluated once per run of fragments on one face, not once
+    per visible face found beforehand: on the dragon nearly every pixel is a face of its
+    own, and listing the visible faces cost more than lighting them where they are."""
+    n = frag_face.shape[0]
+    run = np.empty(n, np.int32)  # the run each fragment belongs to
+    runs = 0
+    for k in range(n):
+        if k == 0 or frag_face[k] != frag_face[k - 1]:
+            runs += 1
+        run[k] = runs - 1
+    run_face, run_material = np.empty(runs, np.int32), np.empty(runs, np.int32)
+    for k in range(n):
+        run_face[run[k]], run_material[run[k]] = frag_face[k], frag_material[k]
+    P, N, V = np.empty((3, runs)), np.empty((3, runs)), np.empty((3, runs))
+    for j in range(runs):
+        if j + AHEAD < runs:
+            prefetch_corners(positions, faces, run_face[j + AHEAD])
+        f = run_face[j]
+        a = _row3(positions, faces[f, 0])
+        b = _row3(positions, faces[f, 1])
+        c = _row3(positions, faces[f, 2])
+        p = ((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0)
+        normal = normalize(cross(sub(b, a), sub(c, a)))
+        v = view_vector(camera, p)
+        for ch in range(3):
+            P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], v[ch]
+    lit_base, lit_extra = np.empty((3, runs)), np.empty((3, runs))
+    illuminate_batch(P, N, V, run_material, materials, lights, ambient, specular_model,
+                     lit_base, lit_extra)
+    parts = np.empty((runs, 6))
+    for j in range(runs):
+        _store_parts(parts, j, materials[run_material[j]],
+                     (lit_base[0, j], lit_base[1, j], lit_base[2, j]),
+                     (lit_extra[0, j], lit_extra[1, j], lit_extra[2, j]))
+    for k in range(n):
+        for ch in range(3):
+            base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
+
+
 BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
 @njit(cache=True, parallel=True)
 def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, face_material,
-                    materials, lights, ambient, camera, specular_model, colours, slot,
+                    materials, lights, ambient, camera, specular_model, colours,
                     texels, table, n_levels, background):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1].
 
-    colours hold base and extra of each visible face f at row slot[f] (flat, (n, 6)) or of
-    each vertex v of a visible face at row v (Gouraud, (V, 6)); texels is None for a frame
-    without textures; clip (V, 4)
+    colours (Gouraud) hold base and extra of each vertex v of a visible face at row v
+    (V, 6); texels is None for a frame without textures; clip (V, 4)
     are the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics).
 
@@ -347,10 +346,8 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
                              base, extra)
         elif mode == FLAT:
-            for k in range(n):
-                i = slot[frag_face[k]]
-                for ch in range(3):
-                    base[ch, k], extra[ch, k] = colours[i, ch], colours[i, 3 + ch]
+            flat_parts(frag_face, frag_material, faces, positions, camera, materials, lights,
+                       ambient, specular_model, base, extra)
         else:
             for k in range(n):
                 if k + AHEAD < n:
