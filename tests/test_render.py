@@ -683,6 +683,35 @@ def test_gouraud_vertex_colours_and_barycentric_interpolation():
         np.testing.assert_allclose(cw.color, ccw.color, atol=1e-6)
 
 
+def test_shading_does_not_depend_on_threads_or_the_frame_before():
+    """Flat lights runs of pixels and Gouraud lights each vertex once per thread (relighting
+    those another thread marked): the picture must not depend on how many threads there
+    are, nor on the per-vertex scratch a previous frame left in the buffer pool."""
+    import numba
+    sphere = lx.primitives.sphere(slices=48, stacks=24)
+    scene, dimmer = lx.Scene(ambient=0.2), lx.Scene(ambient=0.1)  # same mesh, other colours
+    for s, light in ((scene, (8, 8, 8)), (dimmer, (2, 1, 1))):
+        s.add(sphere, lx.Material(diffuse=(0.7, 0.4, 0.2), specular=0.8, shininess=30))
+        s.add_light(lx.PointLight(position=(2, 3, 4), intensity=light))
+    cam = lx.Camera(eye=(0, 0, 3), fovy=math.radians(45))
+    threads = numba.get_num_threads()
+    try:
+        for shading in ("flat", "gouraud", "phong"):
+            numba.set_num_threads(1)
+            one = lx.render(scene, cam, width=120, height=90, shading=shading)
+            numba.set_num_threads(threads)
+            other = lx.render(dimmer, cam, width=120, height=90, shading=shading)
+            del other  # its buffers go back to the pool, scratch and all
+            many = lx.render(scene, cam, width=120, height=90, shading=shading)
+            again = lx.render(scene, cam, width=120, height=90, shading=shading)
+            assert (one.face_id >= 0).sum() > 3000
+            for frame in (many, again):
+                assert np.array_equal(frame.face_id, one.face_id)
+                assert np.array_equal(frame.color, one.color), shading
+    finally:
+        numba.set_num_threads(threads)
+
+
 # ============================================================== 4. Phong vs Gouraud
 
 def _sphere_pair(slices, stacks, n):

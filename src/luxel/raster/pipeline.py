@@ -21,7 +21,7 @@ from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE, bin_triangles, clear_fragments, rasterize_tiles,
                         setup_triangles)
-from .shade import GOURAUD, gouraud_colours, shade_fragments, visible_vertices
+from .shade import GOURAUD, shade_fragments
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
 
@@ -165,22 +165,19 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
 
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
-    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3). Gouraud first lights
-    only the vertices of the faces that won a pixel."""
-    colours = np.zeros((1, 6))
-    if mode == GOURAUD:
-        vertices, vertex_material = visible_vertices(fragments.face, draw.faces,
-                                                     draw.face_material, len(draw.positions))
-        colours = gouraud_colours(vertices, vertex_material, draw.positions, draw.normals,
-                                  draw.materials, draw.lights, draw.ambient, camera,
-                                  specular_model)
+    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
+    lit_by, colours = np.zeros(1, np.int32), np.zeros((1, 6))
+    if mode == GOURAUD:  # per-vertex scratch: which thread lit a vertex, and its colour
+        lit_by = frame_buffers.empty(len(draw.positions), np.int32)
+        lit_by.fill(-1)
+        colours = frame_buffers.empty((len(draw.positions), 6))
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
     shade_fragments(color, mode, fragments.face, draw.faces, draw.positions, draw.normals,
                     draw.uvs, clip, draw.face_material, draw.materials, draw.lights,
-                    draw.ambient, camera, specular_model, colours, texels, table, n_levels,
-                    background)
+                    draw.ambient, camera, specular_model, lit_by, colours, texels, table,
+                    n_levels, background)
     return color
 
 

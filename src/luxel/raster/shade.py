@@ -11,8 +11,8 @@ b0, b1, b2 in that face are recovered from the face's clip coordinates
 - phong:   position and normal interpolated, the normal renormalised, the model at
            every pixel.
 
-Gouraud's per-vertex colours are computed only for the corners of faces that won a
-pixel, so every mode shades only what is visible.
+Shading runs on the fragments that won the depth test, so every mode shades only what
+is visible: flat lights the faces, Gouraud the corners of faces, that own a pixel.
 
 Textures (SPEC §5) are sampled per pixel in every mode, and multiply the model's
 ``base`` (ka Ia + diffuse) while the ``extra`` (emission + specular) is added after.
@@ -21,11 +21,12 @@ clamped to [0, 1] as OpenGL clamps its primary and secondary colours; an untextu
 material keeps the single clamped sum (extra = 0).
 """
 
+import numba
 import numpy as np
 from numba import njit, prange
 
 from ..buffers import frame_buffers
-from ..prefetch import AHEAD, prefetch_corners
+from ..prefetch import AHEAD, prefetch, prefetch_corners
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
@@ -66,71 +67,6 @@ def _store_parts(out, i, material, base, extra):
         e = (0.0, 0.0, 0.0)
     out[i, 0], out[i, 1], out[i, 2] = b
     out[i, 3], out[i, 4], out[i, 5] = e
-
-
-@njit(cache=True, parallel=True)
-def visible_vertices(face, faces, face_material, n_vertices):
-    """(vertex ids int32 (m,), their material int32 (m,)): the corners of the faces that own
-    a pixel of face (H, W), ascending, each with its face's material. (A DrawList vertex
-    belongs to one mesh and a mesh has one material, so all faces of a vertex give the
-    same one: threads that race to write it write the same value.)"""
-    vm = np.full(n_vertices, -1, np.int32)
-    for r in prange(face.shape[0]):
-        for c in range(face.shape[1]):
-            f = face[r, c]
-            if f >= 0:
-                vm[faces[f, 0]] = vm[faces[f, 1]] = vm[faces[f, 2]] = face_material[f]
-    vertices = np.flatnonzero(vm >= 0).astype(np.int32)
-    return vertices, vm[vertices]
-
-
-CHUNK = 256  # vertices lit per illuminate_batch call in Gouraud mode
-
-
-@njit(cache=True, parallel=True)
-def vertex_points(vertices, positions, normals, P, N):
-    """Each vertex of ``vertices``: its position and normal, into P and N, float64 (3, m)."""
-    for j in prange(vertices.shape[0]):
-        v = vertices[j]
-        for k in range(3):
-            P[k, j], N[k, j] = positions[v, k], normals[v, k]
-
-
-@njit(cache=True, parallel=True)
-def light_points(P, N, material, materials, lights, ambient, camera, specular_model, out,
-                 rows):
-    """out[rows[j]], float64 (6,): base and extra of eq. (26) (see _store_parts) at point j
-    of P with unit normal N, float64 (3, n) each, and material int32 (n,) — in parallel
-    batches of CHUNK through illuminate_batch."""
-    n = P.shape[1]
-    for chunk in prange((n + CHUNK - 1) // CHUNK):
-        first = chunk * CHUNK
-        m = min(n, first + CHUNK) - first
-        p = np.ascontiguousarray(P[:, first:first + m])
-        normal = np.ascontiguousarray(N[:, first:first + m])
-        V = np.empty((3, m))
-        for j in range(m):
-            v = view_vector(camera, (p[0, j], p[1, j], p[2, j]))
-            V[0, j], V[1, j], V[2, j] = v
-        mat = material[first:first + m]
-        base, extra = np.empty((3, m)), np.empty((3, m))
-        illuminate_batch(p, normal, V, mat, materials, lights, ambient, specular_model, base, extra)
-        for j in range(m):
-            _store_parts(out, rows[first + j], materials[mat[j]],
-                         (base[0, j], base[1, j], base[2, j]),
-                         (extra[0, j], extra[1, j], extra[2, j]))
-
-
-def gouraud_colours(vertices, vertex_material, positions, normals, materials, lights, ambient,
-                    camera, specular_model):
-    """float64 (V, 6): row v, for each vertex v of ``vertices``, base and extra of eq. (26)
-    with its vertex normal (see _store_parts); other rows are not set (pool memory)."""
-    P, N = frame_buffers.empty((3, len(vertices))), frame_buffers.empty((3, len(vertices)))
-    vertex_points(vertices, positions, normals, P, N)
-    out = frame_buffers.empty((len(positions), 6))
-    light_points(P, N, vertex_material, materials, lights, ambient, camera, specular_model,
-                 out, vertices)
-    return out
 
 
 @njit(cache=True, inline="always")  # per fragment: no call, no reference counts
@@ -290,18 +226,75 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
 
 
+@njit(cache=True)
+def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera, materials,
+                  lights, ambient, specular_model, lit_by, colours, base, extra):
+    """Gouraud's step for a batch of fragments, faces frag_face int32 (n,) of material
+    frag_material, barycentrics bary float64 (3, n): base and extra, float64 (3, n), of
+    eq. (26) at the face's three vertices with their vertex normals, each clamped as
+    _store_parts does, interpolated with the barycentrics.
+
+    Each vertex is lit once per thread, where it is first needed: colours (V, 6) keeps its
+    base and extra, and lit_by (V,) int32 (−1 on a frame's first call) the thread that
+    lit it last. A thread trusts only the vertices it lit itself: another thread may
+    still be lighting one it marked, so it lights that one again — to the same value
+    (the same inputs), so racing writes are harmless. (Listing the visible vertices
+    first took a pass over the pixels and over every vertex: on the dragon, more than
+    lighting the vertices twice that cross between threads.)"""
+    me = numba.get_thread_id()
+    n = frag_face.shape[0]
+    todo, todo_material = np.empty(3 * n, np.int32), np.empty(3 * n, np.int32)
+    m = 0
+    for k in range(n):
+        f = frag_face[k]
+        for corner in range(3):
+            v = faces[f, corner]
+            if lit_by[v] != me:
+                lit_by[v] = me
+                todo[m], todo_material[m] = v, frag_material[k]
+                m += 1
+    if m > 0:
+        P, N, V = np.empty((3, m)), np.empty((3, m)), np.empty((3, m))
+        for j in range(m):
+            if j + AHEAD < m:
+                prefetch(positions, todo[j + AHEAD])
+                prefetch(normals, todo[j + AHEAD])
+            v = todo[j]
+            view = view_vector(camera, _row3(positions, v))
+            for ch in range(3):
+                P[ch, j], N[ch, j], V[ch, j] = positions[v, ch], normals[v, ch], view[ch]
+        material = todo_material[:m]
+        lit_base, lit_extra = np.empty((3, m)), np.empty((3, m))
+        illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model,
+                         lit_base, lit_extra)
+        for j in range(m):
+            _store_parts(colours, todo[j], materials[material[j]],
+                         (lit_base[0, j], lit_base[1, j], lit_base[2, j]),
+                         (lit_extra[0, j], lit_extra[1, j], lit_extra[2, j]))
+    for k in range(n):
+        if k + AHEAD < n:
+            prefetch_corners(colours, faces, frag_face[k + AHEAD])
+        f = frag_face[k]
+        i, j, l = faces[f, 0], faces[f, 1], faces[f, 2]
+        b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
+        for ch in range(3):
+            base[ch, k] = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
+            extra[ch, k] = (b0 * colours[i, 3 + ch] + b1 * colours[j, 3 + ch]
+                            + b2 * colours[l, 3 + ch])
+
+
 BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
 @njit(cache=True, parallel=True)
 def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, face_material,
-                    materials, lights, ambient, camera, specular_model, colours,
+                    materials, lights, ambient, camera, specular_model, lit_by, colours,
                     texels, table, n_levels, background):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1].
 
-    colours (Gouraud) hold base and extra of each vertex v of a visible face at row v
-    (V, 6); texels is None for a frame without textures; clip (V, 4)
+    lit_by int32 (V,), all −1, and colours float64 (V, 6) are Gouraud's per-vertex
+    scratch (gouraud_parts); texels is None for a frame without textures; clip (V, 4)
     are the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics).
 
@@ -349,16 +342,9 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
             flat_parts(frag_face, frag_material, faces, positions, camera, materials, lights,
                        ambient, specular_model, base, extra)
         else:
-            for k in range(n):
-                if k + AHEAD < n:
-                    prefetch_corners(colours, faces, frag_face[k + AHEAD])
-                f = frag_face[k]
-                i, j, l = faces[f, 0], faces[f, 1], faces[f, 2]
-                b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
-                for ch in range(3):
-                    base[ch, k] = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
-                    extra[ch, k] = (b0 * colours[i, 3 + ch] + b1 * colours[j, 3 + ch]
-                                    + b2 * colours[l, 3 + ch])
+            gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera,
+                          materials, lights, ambient, specular_model, lit_by, colours, base,
+                          extra)
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]
