@@ -21,7 +21,7 @@ from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE, bin_triangles, clear_fragments, rasterize_tiles,
                         setup_triangles)
-from .shade import GOURAUD, shade_fragments
+from .shade import GOURAUD, SHADERS
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
 
@@ -174,10 +174,10 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
-    shade_fragments(color, mode, fragments.face, draw.faces, draw.positions, draw.normals,
-                    draw.uvs, clip, draw.face_material, draw.materials, draw.lights,
-                    draw.ambient, camera, specular_model, lit_by, colours, texels, table,
-                    n_levels, background)
+    mesh = (draw.faces, draw.positions, draw.normals, draw.uvs, clip, draw.face_material)
+    lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
+    SHADERS[mode](color, fragments.face, mesh, lighting, (lit_by, colours), texels, table,
+                  n_levels, background)
     return color
 
 

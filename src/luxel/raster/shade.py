@@ -286,22 +286,26 @@ def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, cam
 BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
-@njit(cache=True, parallel=True)
-def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, face_material,
-                    materials, lights, ambient, camera, specular_model, lit_by, colours,
-                    texels, table, n_levels, background):
+@njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
+def shade_fragments(mode, color, face, mesh, lighting, scratch, texels, table, n_levels,
+                    background):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1].
 
-    lit_by int32 (V,), all −1, and colours float64 (V, 6) are Gouraud's per-vertex
-    scratch (gouraud_parts); texels is None for a frame without textures; clip (V, 4)
-    are the vertices' clip coordinates, from which each pixel's perspective-correct
-    barycentrics are recovered (perspective_barycentrics).
+    mesh = (faces, positions, normals, uvs, clip, face_material): the DrawList's, and clip
+    (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
+    barycentrics are recovered (perspective_barycentrics); lighting = (materials, lights,
+    ambient, camera, specular_model); scratch = (lit_by int32 (V,), all −1, colours float64
+    (V, 6)), Gouraud's per-vertex scratch (gouraud_parts); texels is None for a frame
+    without textures.
 
     BLOCK_ROWS rows at a time, in three steps: the block's fragments and their
     barycentrics; base and extra of eq. (26) for all of them at once (Phong:
     illuminate_batch, whose loops are SIMD); then texture, clamp and store.
     """
+    faces, positions, normals, uvs, clip, face_material = mesh
+    materials, lights, ambient, camera, specular_model = lighting
+    lit_by, colours = scratch
     H, W = face.shape
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
@@ -361,3 +365,26 @@ def shade_fragments(color, mode, face, faces, positions, normals, uvs, clip, fac
                                        table, n_levels, screen)
                     col = _clamp01(modulate(texel, lo, hi))
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
+
+
+# One parallel kernel per mode: inlined with its mode a constant, shade_fragments keeps only
+# that mode's step, so a program that renders in one mode compiles one (on the first run,
+# compiling all three steps into one kernel cost 2.5 s of a cold start).
+@njit(cache=True, parallel=True)
+def shade_flat(color, face, mesh, lighting, scratch, texels, table, n_levels, background):
+    shade_fragments(FLAT, color, face, mesh, lighting, scratch, texels, table, n_levels, background)
+
+
+@njit(cache=True, parallel=True)
+def shade_gouraud(color, face, mesh, lighting, scratch, texels, table, n_levels, background):
+    shade_fragments(GOURAUD, color, face, mesh, lighting, scratch, texels, table, n_levels,
+                    background)
+
+
+@njit(cache=True, parallel=True)
+def shade_phong(color, face, mesh, lighting, scratch, texels, table, n_levels, background):
+    shade_fragments(PHONG, color, face, mesh, lighting, scratch, texels, table, n_levels,
+                    background)
+
+
+SHADERS = {FLAT: shade_flat, GOURAUD: shade_gouraud, PHONG: shade_phong}
