@@ -21,7 +21,8 @@ from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE, bin_triangles, clear_fragments, rasterize_tiles,
                         setup_triangles)
-from .shade import GOURAUD, SHADERS
+from .schedule import scattered
+from .shade import BLOCK_ROWS, GOURAUD, SHADERS
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
 
@@ -158,7 +159,8 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     clear_fragments(face, depth, coverage)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
-    rasterize_tiles(triangles, fixed, window, order, box, start, items, tiles_x, width, height,
+    rasterize_tiles(scattered(len(start) - 1), triangles, fixed, window, order, box, start,
+                    items, tiles_x, width, height,
                     n_faces, source, face, depth, coverage, tri_material, materials, uv,
                     cutouts, table, n_levels, has_alpha)
     return Fragments(face, depth, coverage)
@@ -176,8 +178,9 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
     mesh = (draw.faces, draw.positions, draw.normals, draw.uvs, clip, draw.face_material)
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
-    SHADERS[mode](color, fragments.face, mesh, lighting, (lit_by, colours), texels, table,
-                  n_levels, background)
+    blocks = scattered((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
+    SHADERS[mode](blocks, color, fragments.face, mesh, lighting, (lit_by, colours), texels,
+                  table, n_levels, background)
     return color
 
 

@@ -28,7 +28,6 @@ from numba import njit, prange
 from ..prefetch import AHEAD, prefetch_corners
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
-from .schedule import scattered
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
@@ -270,10 +269,11 @@ def clear_fragments(face_id, depth, coverage):
 
 
 @njit(cache=True, parallel=True)
-def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, width, height,
-                    n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
+def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_x, width,
+                    height, n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
                     texels, table, n_levels, texture_alpha):
-    """Tiles in parallel (each owns its pixels, so no two threads write one pixel).
+    """Tiles in parallel (each owns its pixels, so no two threads write one pixel), in the
+    order ``tiles`` (int64 (tiles,), schedule.scattered).
 
     face_id int32 (H, W) (the scene face seen: triangle t < n_faces is face t, a clipped
     piece t is face source[t − n_faces]), depth float32 (H, W) and coverage int32 (H, W)
@@ -282,9 +282,7 @@ def rasterize_tiles(tris, fixed, window, order, box, start, items, tiles_x, widt
     (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
     the packed textures.
     """
-    n_tiles = start.shape[0] - 1
-    tiles = scattered(n_tiles)
-    for j in prange(n_tiles):
+    for j in prange(tiles.shape[0]):
         k = tiles[j]
         tx0 = (k % tiles_x) * TILE
         ty0 = (k // tiles_x) * TILE

@@ -10,15 +10,14 @@ dragon and the small bunny, so it is not used.)
 import math
 
 import numpy as np
-from numba import njit
 
 
-@njit(cache=True)
 def scattered(n):
     """int64 (n,): 0..n−1 in an order that scatters neighbours, for parallel loops over
     screen regions. prange gives each thread a contiguous range of iterations and the
     work on screen is uneven (a model in the middle, sky above), so iteration k does
-    region (k · stride) mod n — a permutation, with stride coprime to n, near n / φ."""
+    region (k · stride) mod n — a permutation, with stride coprime to n, near n / φ.
+    (Plain NumPy, passed to the kernels: compiled, it cost half a second of a cold start.)"""
     stride = max(1, int(n * 0.618)) if n > 2 else 1
     while math.gcd(stride, n) != 1:
         stride += 1

@@ -31,7 +31,6 @@ from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRA
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
-from .schedule import scattered
 
 FLAT = 0
 GOURAUD = 1
@@ -287,10 +286,11 @@ BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
-def shade_fragments(mode, color, face, mesh, lighting, scratch, texels, table, n_levels,
-                    background):
+def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, table,
+                    n_levels, background):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
-    float32 (H, W, 3), in [0, 1].
+    float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
+    ``blocks`` (schedule.scattered).
 
     mesh = (faces, positions, normals, uvs, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
@@ -309,7 +309,6 @@ def shade_fragments(mode, color, face, mesh, lighting, scratch, texels, table, n
     H, W = face.shape
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
-    blocks = scattered((H + BLOCK_ROWS - 1) // BLOCK_ROWS)
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         n = 0
@@ -371,20 +370,23 @@ def shade_fragments(mode, color, face, mesh, lighting, scratch, texels, table, n
 # that mode's step, so a program that renders in one mode compiles one (on the first run,
 # compiling all three steps into one kernel cost 2.5 s of a cold start).
 @njit(cache=True, parallel=True)
-def shade_flat(color, face, mesh, lighting, scratch, texels, table, n_levels, background):
-    shade_fragments(FLAT, color, face, mesh, lighting, scratch, texels, table, n_levels, background)
-
-
-@njit(cache=True, parallel=True)
-def shade_gouraud(color, face, mesh, lighting, scratch, texels, table, n_levels, background):
-    shade_fragments(GOURAUD, color, face, mesh, lighting, scratch, texels, table, n_levels,
+def shade_flat(blocks, color, face, mesh, lighting, scratch, texels, table, n_levels, background):
+    shade_fragments(FLAT, blocks, color, face, mesh, lighting, scratch, texels, table, n_levels,
                     background)
 
 
 @njit(cache=True, parallel=True)
-def shade_phong(color, face, mesh, lighting, scratch, texels, table, n_levels, background):
-    shade_fragments(PHONG, color, face, mesh, lighting, scratch, texels, table, n_levels,
-                    background)
+def shade_gouraud(blocks, color, face, mesh, lighting, scratch, texels, table, n_levels,
+                  background):
+    shade_fragments(GOURAUD, blocks, color, face, mesh, lighting, scratch, texels, table,
+                    n_levels, background)
+
+
+@njit(cache=True, parallel=True)
+def shade_phong(blocks, color, face, mesh, lighting, scratch, texels, table, n_levels,
+                background):
+    shade_fragments(PHONG, blocks, color, face, mesh, lighting, scratch, texels, table,
+                    n_levels, background)
 
 
 SHADERS = {FLAT: shade_flat, GOURAUD: shade_gouraud, PHONG: shade_phong}
