@@ -25,7 +25,6 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ..buffers import frame_buffers
 from ..prefetch import AHEAD, prefetch, prefetch_corners
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
                                     illuminate_batch, material_uv, modulate)
