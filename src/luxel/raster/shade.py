@@ -180,6 +180,19 @@ def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
 
 
 @njit(cache=True)
+def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out, rows):
+    """out[rows[j]], float64 (6,): base and extra of eq. (26) at point j of P with unit
+    normal N and view vector V, float64 (3, m) each, and material int32 (m,), clamped as
+    _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours."""
+    m = P.shape[1]
+    base, extra = np.empty((3, m)), np.empty((3, m))
+    illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra)
+    for j in range(m):
+        _store_parts(out, rows[j], materials[material[j]], (base[0, j], base[1, j], base[2, j]),
+                     (extra[0, j], extra[1, j], extra[2, j]))
+
+
+@njit(cache=True)
 def flat_parts(frag_face, frag_material, faces, positions, camera, materials, lights, ambient,
                specular_model, base, extra):
     """Flat's step for a batch of fragments, faces frag_face int32 (n,) of material
@@ -211,14 +224,9 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
         v = view_vector(camera, p)
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], v[ch]
-    lit_base, lit_extra = np.empty((3, runs)), np.empty((3, runs))
-    illuminate_batch(P, N, V, run_material, materials, lights, ambient, specular_model,
-                     lit_base, lit_extra)
     parts = np.empty((runs, 6))
-    for j in range(runs):
-        _store_parts(parts, j, materials[run_material[j]],
-                     (lit_base[0, j], lit_base[1, j], lit_base[2, j]),
-                     (lit_extra[0, j], lit_extra[1, j], lit_extra[2, j]))
+    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, parts,
+              np.arange(runs, dtype=np.int32))
     for k in range(n):
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
@@ -257,18 +265,12 @@ def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, cam
             if j + AHEAD < m:
                 prefetch(positions, todo[j + AHEAD])
                 prefetch(normals, todo[j + AHEAD])
-            v = todo[j]
-            view = view_vector(camera, _row3(positions, v))
+            p, normal = _row3(positions, todo[j]), _row3(normals, todo[j])
+            view = view_vector(camera, p)
             for ch in range(3):
-                P[ch, j], N[ch, j], V[ch, j] = positions[v, ch], normals[v, ch], view[ch]
-        material = todo_material[:m]
-        lit_base, lit_extra = np.empty((3, m)), np.empty((3, m))
-        illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model,
-                         lit_base, lit_extra)
-        for j in range(m):
-            _store_parts(colours, todo[j], materials[material[j]],
-                         (lit_base[0, j], lit_base[1, j], lit_base[2, j]),
-                         (lit_extra[0, j], lit_extra[1, j], lit_extra[2, j]))
+                P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
+        store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model,
+                  colours, todo[:m])
     for k in range(n):
         if k + AHEAD < n:
             prefetch_corners(colours, faces, frag_face[k + AHEAD])
