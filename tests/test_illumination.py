@@ -180,12 +180,13 @@ def test_outcodes_classify_like_a_per_face_plane_test():
 
 
 def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order():
-    from luxel.raster.rasterize import RANGES, SKIP, TILE, bin_triangles, range_size
-    n, tiles_x, tiles_y = 20011, 7, 5  # not a multiple of the parallel ranges
-    x0 = RNG.integers(0, tiles_x * TILE, n)
-    y0 = RNG.integers(0, tiles_y * TILE, n)
-    box = np.stack([x0, y0, np.minimum(x0 + RNG.integers(0, 150, n), tiles_x * TILE - 1),
-                    np.minimum(y0 + RNG.integers(0, 150, n), tiles_y * TILE - 1)], 1)
+    from luxel.raster.rasterize import (RANGES, SKIP, TILE_HEIGHT as TH, TILE_WIDTH as TW,
+                                        bin_triangles, range_size)
+    n, tiles_x, tiles_y = 20011, 3, 7  # not a multiple of the parallel ranges
+    x0 = RNG.integers(0, tiles_x * TW, n)
+    y0 = RNG.integers(0, tiles_y * TH, n)
+    box = np.stack([x0, y0, np.minimum(x0 + RNG.integers(0, 3 * TW // 2, n), tiles_x * TW - 1),
+                    np.minimum(y0 + RNG.integers(0, 5 * TH // 2, n), tiles_y * TH - 1)], 1)
     order = RNG.integers(0, 3, n).astype(np.int8)  # SKIP, AS_IS, SWAPPED
     size = range_size(n)  # setup_triangles' lists of drawn triangles, range by range
     drawn, n_drawn = np.full(n, -1, np.int32), np.zeros(RANGES, np.int64)
@@ -195,26 +196,27 @@ def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order()
     count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)  # ... and their tiles
     for r in range(RANGES):
         for t in drawn[r * size:r * size + n_drawn[r]]:
-            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-                count[r, ty * tiles_x + box[t, 0] // TILE:ty * tiles_x + box[t, 2] // TILE + 1] += 1
+            for ty in range(box[t, 1] // TH, box[t, 3] // TH + 1):
+                count[r, ty * tiles_x + box[t, 0] // TW:ty * tiles_x + box[t, 2] // TW + 1] += 1
     start, items = bin_triangles(drawn, n_drawn, count, box.astype(np.int32), tiles_x)
     for k in range(tiles_x * tiles_y):
         tx, ty = k % tiles_x, k // tiles_x
-        overlaps = ((box[:, 0] // TILE <= tx) & (tx <= box[:, 2] // TILE)
-                    & (box[:, 1] // TILE <= ty) & (ty <= box[:, 3] // TILE) & (order != SKIP))
+        overlaps = ((box[:, 0] // TW <= tx) & (tx <= box[:, 2] // TW)
+                    & (box[:, 1] // TH <= ty) & (ty <= box[:, 3] // TH) & (order != SKIP))
         assert np.array_equal(items[start[k]:start[k + 1]], np.flatnonzero(overlaps))
 
 
 def test_setup_lists_the_drawn_triangles_range_by_range():
-    from luxel.raster.rasterize import (AS_IS, RANGES, SKIP, SWAPPED, TILE, range_size,
-                                        setup_triangles)
-    n, width, height = 5003, 320, 240
-    fixed = RNG.integers(-20 * 256, 340 * 256, size=(900, 2)).astype(np.int32)
+    from luxel.raster.rasterize import (AS_IS, RANGES, SKIP, SWAPPED, TILE_HEIGHT as TH,
+                                        TILE_WIDTH as TW, range_size, setup_triangles)
+    n, width, height = 5003, TW + 300, 240  # two columns of tiles
+    fixed = np.c_[RNG.integers(-20 * 256, (width + 20) * 256, 900),
+                  RNG.integers(-20 * 256, (height + 20) * 256, 900)].astype(np.int32)
     tris = RNG.integers(0, 900, size=(n, 3)).astype(np.int32)
     skip = RNG.random(n) < 0.1
     order, box = np.empty(n, np.int8), np.empty((n, 4), np.int32)
     drawn, n_drawn = np.empty(n, np.int32), np.empty(RANGES, np.int64)
-    tiles_x, tiles_y = -(-width // TILE), -(-height // TILE)
+    tiles_x, tiles_y = -(-width // TW), -(-height // TH)
     count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)
     setup_triangles(fixed, tris, skip, width, height, True, order, box, drawn, n_drawn, tiles_x,
                     count)
@@ -229,6 +231,6 @@ def test_setup_lists_the_drawn_triangles_range_by_range():
         assert np.array_equal(drawn[r * size:r * size + n_drawn[r]], expect)
         tiles = np.zeros(tiles_x * tiles_y, np.int64)
         for t in expect:
-            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-                tiles[ty * tiles_x + box[t, 0] // TILE:ty * tiles_x + box[t, 2] // TILE + 1] += 1
+            for ty in range(box[t, 1] // TH, box[t, 3] // TH + 1):
+                tiles[ty * tiles_x + box[t, 0] // TW:ty * tiles_x + box[t, 2] // TW + 1] += 1
         assert np.array_equal(count[r], tiles)

@@ -941,15 +941,19 @@ def test_coverage_decided_on_snapped_vertices():
     assert f.coverage.max() == 1 and f.coverage.sum() == 9 * 16
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-def test_random_triangles_coverage_and_visibility_exact(seed):
+@pytest.mark.parametrize("seed, wide", [(0, False), (1, False), (2, False), (3, True)])
+def test_random_triangles_coverage_and_visibility_exact(seed, wide):
     """Random triangles on a 1/4-pixel grid (many pixel centres fall exactly on edges and
-    vertices), partly off-screen, both windings, crossing the 64-pixel tiles: coverage is
-    the sum of the exact per-triangle fill rule, and the nearest triangle wins each pixel."""
-    W, H = 75, 70
+    vertices), partly off-screen, both windings, crossing the tiles' rows (every
+    TILE_HEIGHT) and, in a frame wider than a tile, the column where the second tile
+    starts: coverage is the sum of the exact per-triangle fill rule, and the nearest
+    triangle wins each pixel."""
+    from luxel.raster.rasterize import TILE_WIDTH
+    W, H = (TILE_WIDTH + 30, 40) if wide else (75, 70)
+    x_lo = TILE_WIDTH - 45 if wide else 0  # wide: the triangles gather round the tile edge
     rng = np.random.default_rng(seed)
     n = 14
-    tris = rng.integers(-8 * 4, (W + 8) * 4, size=(n, 3, 2)) / 4.0
+    tris = rng.integers((x_lo - 8) * 4, (W + 8) * 4, size=(n, 3, 2)) / 4.0
     tris[..., 1] = rng.integers(-8 * 4, (H + 8) * 4, size=(n, 3)) / 4.0
     z = rng.permutation(n) * 0.5 - 3.0                 # one depth per triangle, all distinct
     pos = np.concatenate([np.c_[t, np.full(3, zz)] for t, zz in zip(tris, z)])

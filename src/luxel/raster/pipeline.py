@@ -19,7 +19,7 @@ from ..buffers import frame_buffers
 from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
-from .rasterize import (RANGES, SUBPIXEL, TILE, bin_triangles, clear_fragments, rasterize_tiles,
+from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles, rasterize_tiles,
                         setup_triangles)
 from .schedule import scattered
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS
@@ -148,15 +148,14 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     n = len(triangles)
     order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
     drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
-    tiles_x = (width + TILE - 1) // TILE
-    tile_count = np.zeros((RANGES, tiles_x * ((height + TILE - 1) // TILE)), np.int64)
+    tiles_x = (width + TILE_WIDTH - 1) // TILE_WIDTH
+    tile_count = np.zeros((RANGES, tiles_x * ((height + TILE_HEIGHT - 1) // TILE_HEIGHT)), np.int64)
     setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
                     n_drawn, tiles_x, tile_count)
     start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x)
     face = frame_buffers.empty((height, width), np.int32)
     depth = frame_buffers.empty((height, width), np.float32)
     coverage = frame_buffers.empty((height, width), np.int32)
-    clear_fragments(face, depth, coverage)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(scattered(len(start) - 1), triangles, fixed, window, order, box, start,

@@ -6,11 +6,11 @@ Three named steps, each a Numba kernel:
    (zero: skip; negative: back-facing, culled or turned counter-clockwise) and its
    pixel bounding box, scissored to the viewport; and the list of triangles that draw.
 2. ``bin_triangles`` — each drawn triangle is listed, in submission order, in every
-   TILE x TILE screen tile its box touches.
-3. ``rasterize_tiles`` — tiles in parallel (on buffers ``clear_fragments`` has
-   cleared); each draws its triangles in order: exact
-   integer edge tests at pixel centres with the left/bottom fill rule, the z-buffer
-   test (GL_LESS), and, for the fragment that wins, the scene face it belongs to.
+   TILE_WIDTH x TILE_HEIGHT screen tile its box touches.
+3. ``rasterize_tiles`` — tiles in parallel; each clears its pixels and draws its
+   triangles in order: exact integer edge tests at pixel centres with the left/bottom
+   fill rule, the z-buffer test (GL_LESS), and, for the fragment that wins, the scene
+   face it belongs to.
 
 Coverage uses window x, y snapped to 1/256 pixel (8 sub-pixel bits, as Mesa's
 llvmpipe); depth and barycentrics are interpolated from the unsnapped values.
@@ -31,7 +31,15 @@ from ..shading.textures import sample
 
 SUBPIXEL_BITS = 8
 SUBPIXEL = 1 << SUBPIXEL_BITS
-TILE = 64
+
+# Tiles are wide bands: up to TILE_WIDTH pixels of TILE_HEIGHT rows. A tile's buffers
+# (face, depth, coverage: 12 bytes a pixel, 368 KB at 1920 wide) stay in the core's cache
+# from its clear to its last triangle, and its rows are whole runs of memory, which the CPU
+# streams; 64x64 tiles touched 64 short pieces of rows each, every piece a wait on memory
+# (clearing them tile by tile took 4x as long as row by row, so they needed a pass of
+# their own). On the dragon the rasterizer takes 0.82-0.92x the time with bands.
+TILE_WIDTH = 2048
+TILE_HEIGHT = 16
 
 SKIP = 0
 AS_IS = 1
@@ -95,8 +103,8 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
             box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
             drawn[k] = t
             k += 1
-            for ty in range(y0 // TILE, y1 // TILE + 1):
-                for tx in range(x0 // TILE, x1 // TILE + 1):
+            for ty in range(y0 // TILE_HEIGHT, y1 // TILE_HEIGHT + 1):
+                for tx in range(x0 // TILE_WIDTH, x1 // TILE_WIDTH + 1):
                     tile_count[r, ty * tiles_x + tx] += 1
         n_drawn[r] = k - r * size
 
@@ -126,8 +134,8 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x):
     for r in prange(RANGES):
         for m in range(r * size, r * size + n_drawn[r]):
             t = drawn[m]
-            for ty in range(box[t, 1] // TILE, box[t, 3] // TILE + 1):
-                for tx in range(box[t, 0] // TILE, box[t, 2] // TILE + 1):
+            for ty in range(box[t, 1] // TILE_HEIGHT, box[t, 3] // TILE_HEIGHT + 1):
+                for tx in range(box[t, 0] // TILE_WIDTH, box[t, 2] // TILE_WIDTH + 1):
                     items[fill[r, ty * tiles_x + tx]] = t
                     fill[r, ty * tiles_x + tx] += 1
     return start, items
@@ -256,24 +264,13 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
 
 
 @njit(cache=True, parallel=True)
-def clear_fragments(face_id, depth, coverage):
-    """face_id = −1, depth = 1.0 (the far plane), coverage = 0, all (H, W), rows in parallel.
-    (Whole rows are streamed: clearing each tile's 64-pixel row pieces measured 4x slower.)"""
-    for row in prange(face_id.shape[0]):
-        for col in range(face_id.shape[1]):
-            face_id[row, col] = -1
-        for col in range(face_id.shape[1]):
-            depth[row, col] = 1.0
-        for col in range(face_id.shape[1]):
-            coverage[row, col] = 0
-
-
-@njit(cache=True, parallel=True)
 def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_x, width,
                     height, n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
                     texels, table, n_levels, texture_alpha):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel), in the
-    order ``tiles`` (int64 (tiles,), schedule.scattered).
+    order ``tiles`` (int64 (tiles,), schedule.scattered); each first clears its pixels
+    (face −1, depth 1.0 the far plane, coverage 0), which then stay in cache for its
+    triangles.
 
     face_id int32 (H, W) (the scene face seen: triangle t < n_faces is face t, a clipped
     piece t is face source[t − n_faces]), depth float32 (H, W) and coverage int32 (H, W)
@@ -284,10 +281,17 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
     """
     for j in prange(tiles.shape[0]):
         k = tiles[j]
-        tx0 = (k % tiles_x) * TILE
-        ty0 = (k // tiles_x) * TILE
-        tx1 = min(tx0 + TILE, width) - 1
-        ty1 = min(ty0 + TILE, height) - 1
+        tx0 = (k % tiles_x) * TILE_WIDTH
+        ty0 = (k // tiles_x) * TILE_HEIGHT
+        tx1 = min(tx0 + TILE_WIDTH, width) - 1
+        ty1 = min(ty0 + TILE_HEIGHT, height) - 1
+        for row in range(height - 1 - ty1, height - ty0):
+            for col in range(tx0, tx1 + 1):
+                face_id[row, col] = -1
+            for col in range(tx0, tx1 + 1):
+                depth[row, col] = 1.0
+            for col in range(tx0, tx1 + 1):
+                coverage[row, col] = 0
         for m in range(start[k], start[k + 1]):
             if m + AHEAD < start[k + 1]:
                 prefetch_corners(fixed, tris, items[m + AHEAD])
