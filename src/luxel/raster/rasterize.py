@@ -25,7 +25,7 @@ face and the pixel (``perspective_barycentrics``), so the fragment buffer stays 
 import numpy as np
 from numba import njit, prange
 
-from ..prefetch import AHEAD, prefetch_corners
+from ..prefetch import AHEAD, prefetch, prefetch_corners
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
 
@@ -286,20 +286,29 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
         tx1 = min(tx0 + TILE_WIDTH, width) - 1
         ty1 = min(ty0 + TILE_HEIGHT, height) - 1
         for row in range(height - 1 - ty1, height - ty0):
-            for col in range(tx0, tx1 + 1):
-                face_id[row, col] = -1
-            for col in range(tx0, tx1 + 1):
-                depth[row, col] = 1.0
-            for col in range(tx0, tx1 + 1):
-                coverage[row, col] = 0
+            # Row views: indexed in 2D, LLVM vectorised these loops as scatters (AVX-512
+            # vpscatterqd), a third of the kernel's time on the bunny at 1920x1080.
+            face_id[row][tx0:tx1 + 1] = -1
+            depth[row][tx0:tx1 + 1] = 1.0
+            coverage[row][tx0:tx1 + 1] = 0
         for m in range(start[k], start[k + 1]):
+            # Two steps ahead: the triangle's own rows (its corners, box, order), which the
+            # corner prefetch one step ahead reads.
+            if m + 2 * AHEAD < start[k + 1]:
+                t_far = items[m + 2 * AHEAD]
+                prefetch(tris, t_far)
+                prefetch(box, t_far)
+                prefetch(order, t_far)
             if m + AHEAD < start[k + 1]:
                 prefetch_corners(fixed, tris, items[m + AHEAD])
                 prefetch_corners(window, tris, items[m + AHEAD])
             t = items[m]
-            material = materials[tri_material[t]]
-            tex = int(material[MAT_TEXTURE])
-            alpha_test = tex >= 0 and texture_alpha[tex]
+            if texels is not None:  # a frame with alpha-tested textures (else compiled out)
+                material = materials[tri_material[t]]
+                tex = int(material[MAT_TEXTURE])
+                alpha_test = tex >= 0 and texture_alpha[tex]
+            else:
+                material, alpha_test = materials[0], False
             face = t if t < n_faces else source[t - n_faces]
             _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
                                 max(box[t, 0], tx0), max(box[t, 1], ty0),
