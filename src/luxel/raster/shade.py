@@ -153,6 +153,8 @@ def barycentrics(frag_face, row, column, width, height, faces, clip, bary):
     image, whose clip coordinates are clip (V, 4)."""
     n = frag_face.shape[0]
     for k in range(n):
+        if k + 2 * AHEAD < n:  # the face's row, which the corner prefetch below reads
+            prefetch(faces, frag_face[k + 2 * AHEAD])
         if k + AHEAD < n:
             prefetch_corners(clip, faces, frag_face[k + AHEAD])
         bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
@@ -213,6 +215,8 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
         run_face[run[k]], run_material[run[k]] = frag_face[k], frag_material[k]
     P, N, V = np.empty((3, runs)), np.empty((3, runs)), np.empty((3, runs))
     for j in range(runs):
+        if j + 2 * AHEAD < runs:  # the face's row, which the corner prefetch below reads
+            prefetch(faces, run_face[j + 2 * AHEAD])
         if j + AHEAD < runs:
             prefetch_corners(positions, faces, run_face[j + AHEAD])
         f = run_face[j]
