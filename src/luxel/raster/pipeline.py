@@ -167,18 +167,17 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
-    lit_by, colours = np.zeros(1, np.int32), np.zeros((1, 6))
-    if mode == GOURAUD:  # per-vertex scratch: which thread lit a vertex, and its colour
-        lit_by = frame_buffers.empty(len(draw.positions), np.int32)
-        lit_by.fill(-1)
-        colours = frame_buffers.empty((len(draw.positions), 6))
+    slot_of = np.zeros(1, np.int64)
+    if mode == GOURAUD:  # per-vertex scratch: where a block put the vertex's colours
+        slot_of = frame_buffers.empty(len(draw.positions), np.int64)
+        slot_of.fill(-1)
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
     mesh = (draw.faces, draw.positions, draw.normals, draw.uvs, clip, draw.face_material)
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
     blocks = scattered((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
-    SHADERS[mode](blocks, color, fragments.face, mesh, lighting, (lit_by, colours), texels,
+    SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
                   table, n_levels, background)
     return color
 

@@ -21,7 +21,6 @@ clamped to [0, 1] as OpenGL clamps its primary and secondary colours; an untextu
 material keeps the single clamped sum (extra = 0).
 """
 
-import numba
 import numpy as np
 from numba import njit, prange
 
@@ -238,53 +237,56 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
 
 @njit(cache=True)
 def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera, materials,
-                  lights, ambient, specular_model, lit_by, colours, base, extra):
-    """Gouraud's step for a batch of fragments, faces frag_face int32 (n,) of material
-    frag_material, barycentrics bary float64 (3, n): base and extra, float64 (3, n), of
-    eq. (26) at the face's three vertices with their vertex normals, each clamped as
-    _store_parts does, interpolated with the barycentrics.
+                  lights, ambient, specular_model, block, slot_of, base, extra):
+    """Gouraud's step for a batch of fragments (block number ``block``), faces frag_face
+    int32 (n,) of material frag_material, barycentrics bary float64 (3, n): base and
+    extra, float64 (3, n), of eq. (26) at the face's three vertices with their vertex
+    normals, each clamped as _store_parts does, interpolated with the barycentrics.
 
-    Each vertex is lit once per thread, where it is first needed: colours (V, 6) keeps its
-    base and extra, and lit_by (V,) int32 (−1 on a frame's first call) the thread that
-    lit it last. A thread trusts only the vertices it lit itself: another thread may
-    still be lighting one it marked, so it lights that one again — to the same value
-    (the same inputs), so racing writes are harmless. (Listing the visible vertices
-    first took a pass over the pixels and over every vertex: on the dragon, more than
-    lighting the vertices twice that cross between threads.)"""
-    me = numba.get_thread_id()
+    Each vertex the batch needs is lit once, into the batch's own table lit (m, 6), in
+    the order the fragments first need them; slot_of (V,) int64 (−1 on a frame's first
+    call) says where: block << 32 | its row in that block's table. A vertex another
+    block put is lit again here. slot_of may be written meanwhile by another thread:
+    then a vertex is just lit once more, to the same value. (A (V, 6) table of every
+    vertex's colours, written and read by vertex, waited on memory at every row: on the
+    dragon the writes alone were a fifth of the step.)"""
     n = frag_face.shape[0]
+    slot = np.empty((3, n), np.int32)  # each corner's row in lit
     todo, todo_material = np.empty(3 * n, np.int32), np.empty(3 * n, np.int32)
+    tag = np.int64(block) << 32
     m = 0
     for k in range(n):
+        if k + AHEAD < n:
+            prefetch_corners(slot_of, faces, frag_face[k + AHEAD])
         f = frag_face[k]
         for corner in range(3):
             v = faces[f, corner]
-            if lit_by[v] != me:
-                lit_by[v] = me
+            where = slot_of[v]
+            if where >> 32 == block:  # (−1 >> 32 is −1: no block)
+                slot[corner, k] = where & 0xFFFFFFFF
+            else:
+                slot_of[v] = tag | m
+                slot[corner, k] = m
                 todo[m], todo_material[m] = v, frag_material[k]
                 m += 1
-    if m > 0:
-        P, N, V = np.empty((3, m)), np.empty((3, m)), np.empty((3, m))
-        for j in range(m):
-            if j + AHEAD < m:
-                prefetch(positions, todo[j + AHEAD])
-                prefetch(normals, todo[j + AHEAD])
-            p, normal = _row3(positions, todo[j]), _row3(normals, todo[j])
-            view = view_vector(camera, p)
-            for ch in range(3):
-                P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
-        store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model,
-                  colours, todo[:m])
+    P, N, V = np.empty((3, m)), np.empty((3, m)), np.empty((3, m))
+    for j in range(m):
+        if j + AHEAD < m:
+            prefetch(positions, todo[j + AHEAD])
+            prefetch(normals, todo[j + AHEAD])
+        p, normal = _row3(positions, todo[j]), _row3(normals, todo[j])
+        view = view_vector(camera, p)
+        for ch in range(3):
+            P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
+    lit = np.empty((m, 6))
+    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, lit,
+              np.arange(m, dtype=np.int32))
     for k in range(n):
-        if k + AHEAD < n:
-            prefetch_corners(colours, faces, frag_face[k + AHEAD])
-        f = frag_face[k]
-        i, j, l = faces[f, 0], faces[f, 1], faces[f, 2]
+        i, j, l = slot[0, k], slot[1, k], slot[2, k]
         b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
         for ch in range(3):
-            base[ch, k] = b0 * colours[i, ch] + b1 * colours[j, ch] + b2 * colours[l, ch]
-            extra[ch, k] = (b0 * colours[i, 3 + ch] + b1 * colours[j, 3 + ch]
-                            + b2 * colours[l, 3 + ch])
+            base[ch, k] = b0 * lit[i, ch] + b1 * lit[j, ch] + b2 * lit[l, ch]
+            extra[ch, k] = b0 * lit[i, 3 + ch] + b1 * lit[j, 3 + ch] + b2 * lit[l, 3 + ch]
 
 
 BLOCK_ROWS = 8  # image rows shaded as one batch
@@ -300,8 +302,8 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, 
     mesh = (faces, positions, normals, uvs, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics); lighting = (materials, lights,
-    ambient, camera, specular_model); scratch = (lit_by int32 (V,), all −1, colours float64
-    (V, 6)), Gouraud's per-vertex scratch (gouraud_parts); texels is None for a frame
+    ambient, camera, specular_model); scratch = slot_of int64 (V,), all −1, Gouraud's
+    per-vertex scratch (gouraud_parts); texels is None for a frame
     without textures.
 
     BLOCK_ROWS rows at a time, in three steps: the block's fragments and their
@@ -310,7 +312,6 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, 
     """
     faces, positions, normals, uvs, clip, face_material = mesh
     materials, lights, ambient, camera, specular_model = lighting
-    lit_by, colours = scratch
     H, W = face.shape
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
@@ -351,8 +352,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, 
                        ambient, specular_model, base, extra)
         else:
             gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera,
-                          materials, lights, ambient, specular_model, lit_by, colours, base,
-                          extra)
+                          materials, lights, ambient, specular_model, b, scratch, base, extra)
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]
