@@ -181,15 +181,15 @@ def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
 
 
 @njit(cache=True)
-def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out, rows):
-    """out[rows[j]], float64 (6,): base and extra of eq. (26) at point j of P with unit
-    normal N and view vector V, float64 (3, m) each, and material int32 (m,), clamped as
+def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out):
+    """out[j], float64 (6,): base and extra of eq. (26) at point j of P with unit normal N
+    and view vector V, float64 (3, m) each, and material int32 (m,), clamped as
     _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours."""
     m = P.shape[1]
     base, extra = np.empty((3, m)), np.empty((3, m))
     illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra)
     for j in range(m):
-        _store_parts(out, rows[j], materials[material[j]], (base[0, j], base[1, j], base[2, j]),
+        _store_parts(out, j, materials[material[j]], (base[0, j], base[1, j], base[2, j]),
                      (extra[0, j], extra[1, j], extra[2, j]))
 
 
@@ -228,8 +228,7 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], v[ch]
     parts = np.empty((runs, 6))
-    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, parts,
-              np.arange(runs, dtype=np.int32))
+    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, parts)
     for k in range(n):
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
@@ -279,8 +278,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, cam
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
     lit = np.empty((m, 6))
-    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, lit,
-              np.arange(m, dtype=np.int32))
+    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, lit)
     for k in range(n):
         i, j, l = slot[0, k], slot[1, k], slot[2, k]
         b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
@@ -293,7 +291,7 @@ BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
-def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, table,
+def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, table,
                     n_levels, background):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
@@ -302,7 +300,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, 
     mesh = (faces, positions, normals, uvs, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics); lighting = (materials, lights,
-    ambient, camera, specular_model); scratch = slot_of int64 (V,), all −1, Gouraud's
+    ambient, camera, specular_model); slot_of int64 (V,), all −1, is Gouraud's
     per-vertex scratch (gouraud_parts); texels is None for a frame
     without textures.
 
@@ -352,7 +350,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, 
                        ambient, specular_model, base, extra)
         else:
             gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera,
-                          materials, lights, ambient, specular_model, b, scratch, base, extra)
+                          materials, lights, ambient, specular_model, b, slot_of, base, extra)
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]
@@ -375,22 +373,22 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, scratch, texels, 
 # that mode's step, so a program that renders in one mode compiles one (on the first run,
 # compiling all three steps into one kernel cost 2.5 s of a cold start).
 @njit(cache=True, parallel=True)
-def shade_flat(blocks, color, face, mesh, lighting, scratch, texels, table, n_levels, background):
-    shade_fragments(FLAT, blocks, color, face, mesh, lighting, scratch, texels, table, n_levels,
+def shade_flat(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels, background):
+    shade_fragments(FLAT, blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
                     background)
 
 
 @njit(cache=True, parallel=True)
-def shade_gouraud(blocks, color, face, mesh, lighting, scratch, texels, table, n_levels,
+def shade_gouraud(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
                   background):
-    shade_fragments(GOURAUD, blocks, color, face, mesh, lighting, scratch, texels, table,
+    shade_fragments(GOURAUD, blocks, color, face, mesh, lighting, slot_of, texels, table,
                     n_levels, background)
 
 
 @njit(cache=True, parallel=True)
-def shade_phong(blocks, color, face, mesh, lighting, scratch, texels, table, n_levels,
+def shade_phong(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
                 background):
-    shade_fragments(PHONG, blocks, color, face, mesh, lighting, scratch, texels, table,
+    shade_fragments(PHONG, blocks, color, face, mesh, lighting, slot_of, texels, table,
                     n_levels, background)
 
 
