@@ -96,10 +96,13 @@ def numpy_model(P, N, V, rows, materials, lights, ambient, model):
 @pytest.mark.parametrize("model", [il.SPECULAR_PHONG, il.SPECULAR_BLINN], ids=["phong", "blinn"])
 @pytest.mark.parametrize("light_names", [["point"], ["point, quadratic"], ["directional"],
                                          ["spot"], list(LIGHTS)], ids=lambda x: "+".join(x))
-def test_batch_matches_scalar_bit_for_bit_and_numpy(light_names, model):
+@pytest.mark.parametrize("runs", [False, True], ids=["material per point", "runs of materials"])
+def test_batch_matches_scalar_bit_for_bit_and_numpy(light_names, model, runs):
     n = 1500
     P, N, V = random_points(n)
     rows = RNG.integers(0, len(MATERIALS), n).astype(np.int32)
+    if runs:  # as a batch of fragments usually is: long runs of one material
+        rows = np.sort(rows)
     materials = np.array([m.pack() for m in MATERIALS])
     lights = np.array([LIGHTS[name].pack() for name in light_names])
     ambient = np.array([0.3, 0.2, 0.1])
@@ -124,13 +127,12 @@ def test_power_is_pow_within_a_few_ulp():
     assert il.power(0.0, 0.0) == 1.0 and il.power(0.0, 3.0) == 0.0
 
 
-@pytest.mark.parametrize("exponents", [[40.0], [0.0, 1.0, 2.0, 40.0, 4096.0], [7.5, 40.0]])
-def test_power_batch_matches_power(exponents):
+@pytest.mark.parametrize("exponent", [0.0, 1.0, 2.0, 40.0, 127.0, 4096.0, 7.5, 5000.0])
+def test_power_batch_matches_power(exponent):
     x = RNG.uniform(0, 1, 777)
-    e = np.resize(np.array(exponents), 777)
-    got = x.copy()
-    il.power_batch(got, e)
-    assert np.array_equal(got, [il.power(a, b) for a, b in zip(x, e)])
+    result = np.empty(777)
+    il.power_batch(x.copy(), exponent, result)
+    assert np.array_equal(result, [il.power(a, exponent) for a in x])
 
 
 def _clip_of(points, camera, aspect):

@@ -234,8 +234,8 @@ def modulate(texel, base, extra):
 @njit(cache=True, error_model="numpy")
 def _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor):
     """_weights for one light at every point of a batch. P, N, V: float64 (3, n);
-    outputs float64 (n,). Point and directional lights are vector loops; a spot light
-    goes through incidence point by point."""
+    outputs float64 (n,). Point and directional lights are vector loops; a spot
+    light goes through incidence point by point."""
     kind = int(light[LIGHT_TYPE])
     blinn = specular_model == SPECULAR_BLINN
     Q = (light[LIGHT_POSITION], light[LIGHT_POSITION + 1], light[LIGHT_POSITION + 2])
@@ -260,29 +260,40 @@ def _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_f
 
 
 @njit(cache=True, error_model="numpy")
-def power_batch(x, exponent):
-    """x[i] **= exponent[i] in place, by power's repeated squaring (so the same products)
-    when every exponent is a small integer, else by power itself."""
-    top = 0.0
-    for i in range(x.shape[0]):
-        e = exponent[i]
-        if e != math.floor(e) or not 0.0 <= e <= MAX_SQUARING_EXPONENT:
-            for j in range(x.shape[0]):
-                x[j] = power(x[j], exponent[j])
-            return
-        top = max(top, e)
-    bits = np.empty(x.shape[0], np.int64)
-    result = np.ones(x.shape[0])
-    for i in range(x.shape[0]):
-        bits[i] = int(exponent[i])
-    bit = 1
-    while bit <= top:
-        for i in range(x.shape[0]):
-            result[i] = result[i] * x[i] if bits[i] & bit else result[i]
-            x[i] = x[i] * x[i]
-        bit <<= 1
-    for i in range(x.shape[0]):  # (an explicit loop: a slice assignment compiles slowly)
-        x[i] = result[i]
+def power_batch(x, exponent, result):
+    """result = x ** exponent, float64 (n,) each, x overwritten: by power's repeated
+    squaring (so the same products), one pass over the points per bit of the exponent,
+    when it is a small integer; else by power itself."""
+    n = x.shape[0]
+    if exponent != math.floor(exponent) or not 0.0 <= exponent <= MAX_SQUARING_EXPONENT:
+        for i in range(n):
+            result[i] = power(x[i], exponent)
+        return
+    k = int(exponent)
+    for i in range(n):
+        result[i] = 1.0
+    while k:
+        if k & 1:
+            for i in range(n):
+                result[i] *= x[i]
+        if k > 1:  # (the last square would not be used)
+            for i in range(n):
+                x[i] *= x[i]
+        k >>= 1
+
+
+@njit(cache=True)
+def material_runs(material):
+    """Where the runs of equal entries of material int (n,) start, and n: int64 (runs + 1,)."""
+    n = material.shape[0]
+    bounds = np.empty(n + 1, np.int64)
+    runs = 0
+    for i in range(n):
+        if i == 0 or material[i] != material[i - 1]:
+            bounds[runs] = i
+            runs += 1
+    bounds[runs] = n
+    return bounds[:runs + 1]
 
 
 @njit(cache=True, error_model="numpy")
@@ -292,23 +303,38 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
     P, N, V: float64 (3, n) (N, V unit); material: int (n,) rows of materials (M,
     MATERIAL_SIZE); lights (n_lights, LIGHT_SIZE); ambient (3,). Writes base and extra,
     float64 (3, n), as illuminate_parts returns them.
+
+    The material's terms are applied run by run of points with one material (a batch of
+    fragments is usually one run), on slices of the rows: its constants are then scalars
+    and the loops vector loops (looked up point by point, they kept the loops scalar).
     """
     n = P.shape[1]
     diffuse, specular, specular_factor = np.empty(n), np.empty(n), np.empty(n)
-    shininess = np.empty(n)
-    for i in range(n):
-        m = material[i]
+    highlight = np.empty(n)
+    runs = material_runs(material)
+    for r in range(runs.shape[0] - 1):
+        a, b = runs[r], runs[r + 1]
+        mat = materials[material[a]]
         for c in range(3):
-            base[c, i] = materials[m, MAT_KA + c] * ambient[c]
-            extra[c, i] = materials[m, MAT_EMISSION + c]
-        shininess[i] = materials[m, MAT_SHININESS]
+            base[c][a:b] = mat[MAT_KA + c] * ambient[c]
+            extra[c][a:b] = mat[MAT_EMISSION + c]
     for k in range(lights.shape[0]):
         light = lights[k]
         _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor)
-        power_batch(specular, shininess)
-        for i in range(n):
-            m = material[i]
+        for r in range(runs.shape[0] - 1):
+            a, b = runs[r], runs[r + 1]
+            mat = materials[material[a]]
+            power_batch(specular[a:b], mat[MAT_SHININESS], highlight[a:b])
             for c in range(3):
-                ip = light[LIGHT_INTENSITY + c]
-                base[c, i] += ip * materials[m, MAT_KD + c] * diffuse[i]
-                extra[c, i] += ip * materials[m, MAT_KS + c] * (specular_factor[i] * specular[i])
+                _add_light(base[c][a:b], extra[c][a:b], diffuse[a:b], specular_factor[a:b],
+                           highlight[a:b], light[LIGHT_INTENSITY + c] * mat[MAT_KD + c],
+                           light[LIGHT_INTENSITY + c] * mat[MAT_KS + c])
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _add_light(base, extra, diffuse, specular_factor, highlight, ip_kd, ip_ks):
+    """One light's share of one channel over a run of one material, float64 (m,) each:
+    base += Ip kd · diffuse, extra += Ip ks · factor · highlight."""
+    for i in range(base.shape[0]):
+        base[i] += ip_kd * diffuse[i]
+        extra[i] += ip_ks * (specular_factor[i] * highlight[i])
