@@ -5,7 +5,7 @@ import gc
 import numpy as np
 
 import luxel as lx
-from luxel.buffers import SMALL, BufferPool
+from luxel.buffers import ALIGN, SMALL, BufferPool, aligned_empty
 
 SHAPE = (600, 700)  # int32: 1.6 MiB, above the pool's SMALL threshold
 
@@ -76,3 +76,11 @@ def test_frames_kept_by_the_caller_are_never_overwritten():
     again = lx.render(scene, lx.Camera(eye=(0, 0, 6)), 640, 480)
     assert not np.shares_memory(again.color, near.color)
     assert (again.face_id >= 0).sum() < (near.face_id >= 0).sum()
+
+
+def test_aligned_empty_starts_on_a_cache_line():
+    for shape in ((1, 8), (37, 8), (5, 3, 2)):
+        for _ in range(5):
+            a = aligned_empty(shape, np.float32)
+            assert a.shape == shape and a.dtype == np.float32 and a.ctypes.data % ALIGN == 0
+            assert a.flags.c_contiguous and a.flags.writeable

@@ -1345,6 +1345,13 @@ def test_nested_transforms_compose_parent_times_child():
     for face, M in ((0, parent_M @ child_M), (1, parent_M @ child_M @ grand_M)):
         np.testing.assert_allclose(draw.positions[draw.faces[face]], (np.c_[tri, np.ones(3)] @ M.T)[:, :3],
                                    atol=1e-12)
+    # what shading reads: the same vertices interleaved, one cache line per vertex
+    from luxel.scene.scene import VERTEX_NORMAL, VERTEX_POSITION, VERTEX_UV
+    v = draw.vertices
+    assert v.shape == (len(draw.positions), 8) and v.ctypes.data % 64 == 0
+    assert np.array_equal(v[:, VERTEX_POSITION:VERTEX_POSITION + 3], draw.positions)
+    assert np.array_equal(v[:, VERTEX_NORMAL:VERTEX_NORMAL + 3], draw.normals)
+    assert np.array_equal(v[:, VERTEX_UV:VERTEX_UV + 2], draw.uvs)
 
 
 def test_material_inheritance_through_several_levels():

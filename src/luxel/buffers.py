@@ -20,6 +20,15 @@ SMALL = 1 << 20  # bytes: below this, plain allocation is as fast
 ALIGN = 64  # bytes: every handed-out array starts on a cache line
 
 
+def aligned_empty(shape, dtype=np.float64):
+    """np.empty whose data start on a cache line (ALIGN bytes)."""
+    dtype = np.dtype(dtype)
+    nbytes = math.prod(shape) * dtype.itemsize
+    raw = np.empty(nbytes + ALIGN, np.uint8)
+    skip = -raw.ctypes.data % ALIGN
+    return raw[skip:skip + nbytes].view(dtype).reshape(shape)
+
+
 class BufferPool:
     """Flat byte buffers, reused for arrays of at least half their size.
 

@@ -174,7 +174,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
-    mesh = (draw.faces, draw.positions, draw.normals, draw.uvs, clip, draw.face_material)
+    mesh = (draw.faces, draw.vertices, clip, draw.face_material)
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
     blocks = scattered((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,

@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit, prange
 
 from ..prefetch import AHEAD, prefetch, prefetch_corners
+from ..scene.scene import VERTEX_NORMAL, VERTEX_POSITION, VERTEX_UV
 from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
                                     illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
@@ -37,8 +38,8 @@ SHADING_MODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
 
 
 @njit(cache=True, inline="always")
-def _row3(a, i):
-    return (a[i, 0], a[i, 1], a[i, 2])
+def _row3(a, i, first):
+    return (a[i, first], a[i, first + 1], a[i, first + 2])
 
 
 @njit(cache=True, inline="always")  # per fragment: no call, no reference counts
@@ -115,7 +116,7 @@ def perspective_barycentrics(adj, px, py):
 
 
 @njit(cache=True)
-def texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels, table, n_levels, screen):
+def texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels, table, n_levels, screen):
     """The texel colour (r, g, b, a) seen in face f at the pixel whose perspective
     barycentrics are b (and s, adj from perspective_barycentrics).
 
@@ -124,9 +125,9 @@ def texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels, table, n_lev
     likewise for py; d(px)/dx = 2 / W.
     """
     i, j, k = faces[f, 0], faces[f, 1], faces[f, 2]
-    u0, v0 = material_uv(material, uvs[i, 0], uvs[i, 1])
-    u1, v1 = material_uv(material, uvs[j, 0], uvs[j, 1])
-    u2, v2 = material_uv(material, uvs[k, 0], uvs[k, 1])
+    u0, v0 = material_uv(material, vertices[i, VERTEX_UV], vertices[i, VERTEX_UV + 1])
+    u1, v1 = material_uv(material, vertices[j, VERTEX_UV], vertices[j, VERTEX_UV + 1])
+    u2, v2 = material_uv(material, vertices[k, VERTEX_UV], vertices[k, VERTEX_UV + 1])
     u = b0 * u0 + b1 * u1 + b2 * u2
     v = b0 * v0 + b1 * v1 + b2 * v2
     filt = int(material[MAT_FILTER])
@@ -162,19 +163,19 @@ def barycentrics(frag_face, row, column, width, height, faces, clip, bary):
 
 
 @njit(cache=True)
-def phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V):
+def phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V):
     """Phong's interpolation step for a batch of fragments: P (the interpolated world
     position), N (the interpolated normal, renormalised) and V (towards the viewer),
-    float64 (3, n) each, from frag_face int32 (n,) and bary float64 (3, n)."""
+    float64 (3, n) each, from frag_face int32 (n,), bary float64 (3, n) and the
+    DrawList's vertices (V, 8)."""
     count = frag_face.shape[0]
     for k in range(count):
         if k + AHEAD < count:
-            prefetch_corners(positions, faces, frag_face[k + AHEAD])
-            prefetch_corners(normals, faces, frag_face[k + AHEAD])
+            prefetch_corners(vertices, faces, frag_face[k + AHEAD])
         f = frag_face[k]
         b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
-        p = _interpolate(positions, faces, f, b0, b1, b2, 0)
-        n = normalize(_interpolate(normals, faces, f, b0, b1, b2, 0))
+        p = _interpolate(vertices, faces, f, b0, b1, b2, VERTEX_POSITION)
+        n = normalize(_interpolate(vertices, faces, f, b0, b1, b2, VERTEX_NORMAL))
         v = view_vector(camera, p)
         for c in range(3):
             P[c, k], N[c, k], V[c, k] = p[c], n[c], v[c]
@@ -194,7 +195,7 @@ def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out
 
 
 @njit(cache=True)
-def flat_parts(frag_face, frag_material, faces, positions, camera, materials, lights, ambient,
+def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights, ambient,
                specular_model, base, extra):
     """Flat's step for a batch of fragments, faces frag_face int32 (n,) of material
     frag_material: base and extra, float64 (3, n), of eq. (26) at each fragment's face
@@ -217,11 +218,11 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
         if j + 2 * AHEAD < runs:  # the face's row, which the corner prefetch below reads
             prefetch(faces, run_face[j + 2 * AHEAD])
         if j + AHEAD < runs:
-            prefetch_corners(positions, faces, run_face[j + AHEAD])
+            prefetch_corners(vertices, faces, run_face[j + AHEAD])
         f = run_face[j]
-        a = _row3(positions, faces[f, 0])
-        b = _row3(positions, faces[f, 1])
-        c = _row3(positions, faces[f, 2])
+        a = _row3(vertices, faces[f, 0], VERTEX_POSITION)
+        b = _row3(vertices, faces[f, 1], VERTEX_POSITION)
+        c = _row3(vertices, faces[f, 2], VERTEX_POSITION)
         p = ((a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0, (a[2] + b[2] + c[2]) / 3.0)
         normal = normalize(cross(sub(b, a), sub(c, a)))
         v = view_vector(camera, p)
@@ -235,8 +236,8 @@ def flat_parts(frag_face, frag_material, faces, positions, camera, materials, li
 
 
 @njit(cache=True)
-def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera, materials,
-                  lights, ambient, specular_model, block, slot_of, base, extra):
+def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials, lights,
+                  ambient, specular_model, block, slot_of, base, extra):
     """Gouraud's step for a batch of fragments (block number ``block``), faces frag_face
     int32 (n,) of material frag_material, barycentrics bary float64 (3, n): base and
     extra, float64 (3, n), of eq. (26) at the face's three vertices with their vertex
@@ -271,9 +272,9 @@ def gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, cam
     P, N, V = np.empty((3, m)), np.empty((3, m)), np.empty((3, m))
     for j in range(m):
         if j + AHEAD < m:
-            prefetch(positions, todo[j + AHEAD])
-            prefetch(normals, todo[j + AHEAD])
-        p, normal = _row3(positions, todo[j]), _row3(normals, todo[j])
+            prefetch(vertices, todo[j + AHEAD])
+        p = _row3(vertices, todo[j], VERTEX_POSITION)
+        normal = _row3(vertices, todo[j], VERTEX_NORMAL)
         view = view_vector(camera, p)
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
@@ -297,7 +298,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
     ``blocks`` (schedule.scattered).
 
-    mesh = (faces, positions, normals, uvs, clip, face_material): the DrawList's, and clip
+    mesh = (faces, vertices, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics); lighting = (materials, lights,
     ambient, camera, specular_model); slot_of int64 (V,), all −1, is Gouraud's
@@ -308,7 +309,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     barycentrics; base and extra of eq. (26) for all of them at once (Phong:
     illuminate_batch, whose loops are SIMD); then texture, clamp and store.
     """
-    faces, positions, normals, uvs, clip, face_material = mesh
+    faces, vertices, clip, face_material = mesh
     materials, lights, ambient, camera, specular_model = lighting
     H, W = face.shape
     screen = (float(W), float(H))
@@ -342,15 +343,15 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
         extra = np.empty((3, n))
         if mode == PHONG:
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
-            phong_inputs(frag_face, bary, faces, positions, normals, camera, P, N, V)
+            phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V)
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
                              base, extra)
         elif mode == FLAT:
-            flat_parts(frag_face, frag_material, faces, positions, camera, materials, lights,
+            flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights,
                        ambient, specular_model, base, extra)
         else:
-            gouraud_parts(frag_face, frag_material, bary, faces, positions, normals, camera,
-                          materials, lights, ambient, specular_model, b, slot_of, base, extra)
+            gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials,
+                          lights, ambient, specular_model, b, slot_of, base, extra)
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]
@@ -363,7 +364,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     adj = face_adjugate(clip, faces, f)
                     b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0,
                                                              2.0 * (H - r - 0.5) / H - 1.0)
-                    texel = texture_at(f, b0, b1, b2, adj, s, faces, uvs, material, texels,
+                    texel = texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels,
                                        table, n_levels, screen)
                     col = _clamp01(modulate(texel, lo, hi))
             color[r, c, 0], color[r, c, 1], color[r, c, 2] = col

@@ -10,6 +10,7 @@ import numpy as np
 
 from .. import _check
 from .. import transforms as T
+from ..buffers import aligned_empty
 from ..errors import LuxelError
 from ..geometry import Mesh
 from .lights import Light, pack_lights
@@ -84,6 +85,11 @@ class Node:
         return f"Node({what!r}, {len(self.children)} children)"
 
 
+VERTEX_POSITION = 0  # columns of DrawList.vertices: x, y, z
+VERTEX_NORMAL = 3    # nx, ny, nz
+VERTEX_UV = 6        # u, v
+
+
 @dataclass
 class DrawList:
     """The scene in world space, all meshes concatenated — what a renderer consumes.
@@ -94,7 +100,9 @@ class DrawList:
     textures: the Textures the materials' MAT_TEXTURE entries index;
     parts: one (node, world matrix, first face, end face) per mesh-bearing node, in order;
     face_flat: bool (F,), faces of meshes marked flat (shaded with their face normal by the
-    ray tracer).
+    ray tracer); vertices: float64 (V, 8), the same positions, normals and uvs interleaved
+    (columns VERTEX_POSITION, VERTEX_NORMAL, VERTEX_UV), one 64-byte cache line per vertex:
+    what shading reads at a face's corners, so a corner costs one line, not three.
     """
 
     positions: np.ndarray
@@ -108,12 +116,14 @@ class DrawList:
     textures: list
     parts: list
     face_flat: np.ndarray
+    vertices: np.ndarray
 
 
 def _concatenate(nodes, material_index):
     """World-space vertex and face arrays of ``(node, world matrix, material)`` triples:
     (positions (V, 3), normals (V, 3), uvs (V, 2), faces int32 (F, 3), face_material
-    int32 (F,), face_flat bool (F,), parts), each array read-only."""
+    int32 (F,), face_flat bool (F,), parts, vertices (V, 8): see DrawList), each array
+    read-only."""
     positions, normals, uvs, faces, face_material, face_flat, parts = [], [], [], [], [], [], []
     base = base_face = 0
     for node, M, material in nodes:
@@ -136,9 +146,13 @@ def _concatenate(nodes, material_index):
         arrays = (np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
                   np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
                   np.concatenate(face_flat))
-    for a in arrays:
+    vertices = aligned_empty((len(arrays[0]), 8))
+    vertices[:, VERTEX_POSITION:VERTEX_POSITION + 3] = arrays[0]
+    vertices[:, VERTEX_NORMAL:VERTEX_NORMAL + 3] = arrays[1]
+    vertices[:, VERTEX_UV:VERTEX_UV + 2] = arrays[2]
+    for a in arrays + (vertices,):
         a.flags.writeable = False
-    return (*arrays, parts)
+    return (*arrays, parts, vertices)
 
 
 class Scene:
@@ -209,9 +223,9 @@ class Scene:
                for node, M, m in nodes]
         if self._geometry is None or self._geometry[0] != key:
             self._geometry = (key, _concatenate(nodes, material_index))
-        positions, normals, uvs, faces, face_material, face_flat, parts = self._geometry[1]
+        positions, normals, uvs, faces, face_material, face_flat, parts, vertices = self._geometry[1]
         return DrawList(positions, normals, uvs, faces, face_material, materials,
-                        pack_lights(self.lights), self.ambient, textures, parts, face_flat)
+                        pack_lights(self.lights), self.ambient, textures, parts, face_flat, vertices)
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
