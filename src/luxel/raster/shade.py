@@ -316,25 +316,25 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     bg = _clamp01((background[0], background[1], background[2]))
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
+        # 1. The fragments: pixel, face, material, perspective barycentrics; in one pass
+        # over the pixels, which also gives the others the background.
+        size = (bottom - top) * W
+        row, column, frag_face = np.empty(size, np.int32), np.empty(size, np.int32), np.empty(size, np.int32)
         n = 0
         for r in range(top, bottom):
             for c in range(W):
-                if face[r, c] >= 0:
+                f = face[r, c]
+                if f >= 0:
+                    row[n], column[n], frag_face[n] = r, c, f
                     n += 1
                 else:
                     color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
         if n == 0:
             continue
-        # 1. The fragments: pixel, face, material, perspective barycentrics.
-        row, column = np.empty(n, np.int32), np.empty(n, np.int32)
-        frag_face, frag_material = np.empty(n, np.int32), np.empty(n, np.int32)
-        k = 0
-        for r in range(top, bottom):
-            for c in range(W):
-                f = face[r, c]
-                if f >= 0:
-                    row[k], column[k], frag_face[k], frag_material[k] = r, c, f, face_material[f]
-                    k += 1
+        row, column, frag_face = row[:n], column[:n], frag_face[:n]
+        frag_material = np.empty(n, np.int32)
+        for k in range(n):
+            frag_material[k] = face_material[frag_face[k]]
         bary = np.empty((3, n))
         if mode != FLAT:  # a flat colour needs no barycentrics
             barycentrics(frag_face, row, column, W, H, faces, clip, bary)
