@@ -147,10 +147,22 @@ def texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels, table, 
 
 
 @njit(cache=True)
-def barycentrics(frag_face, row, column, width, height, faces, clip, bary):
+def pixel_ndc(width, height):
+    """NDC x of each pixel column's centre and y of each row's (row 0 at the top): float64
+    (width,), (height,) — looked up per fragment rather than divided out again."""
+    ndc_x, ndc_y = np.empty(width), np.empty(height)
+    for c in range(width):
+        ndc_x[c] = 2.0 * (c + 0.5) / width - 1.0
+    for r in range(height):
+        ndc_y[r] = 2.0 * (height - r - 0.5) / height - 1.0
+    return ndc_x, ndc_y
+
+
+@njit(cache=True)
+def barycentrics(frag_face, row, column, ndc_x, ndc_y, faces, clip, bary):
     """bary float64 (3, n): the perspective barycentrics (perspective_barycentrics) of each
-    fragment, face frag_face int32 (n,) at pixel row, column int32 (n,) of a width x height
-    image, whose clip coordinates are clip (V, 4)."""
+    fragment, face frag_face int32 (n,) at pixel row, column int32 (n,), whose centre is
+    at NDC (ndc_x[column], ndc_y[row]) (pixel_ndc); clip (V, 4) the clip coordinates."""
     n = frag_face.shape[0]
     for k in range(n):
         if k + 2 * AHEAD < n:  # the face's row, which the corner prefetch below reads
@@ -158,8 +170,7 @@ def barycentrics(frag_face, row, column, width, height, faces, clip, bary):
         if k + AHEAD < n:
             prefetch_corners(clip, faces, frag_face[k + AHEAD])
         bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
-            face_adjugate(clip, faces, frag_face[k]), 2.0 * (column[k] + 0.5) / width - 1.0,
-            2.0 * (height - row[k] - 0.5) / height - 1.0)
+            face_adjugate(clip, faces, frag_face[k]), ndc_x[column[k]], ndc_y[row[k]])
 
 
 @njit(cache=True)
@@ -314,6 +325,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     H, W = face.shape
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
+    ndc_x, ndc_y = pixel_ndc(W, H)
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics; in one pass
@@ -337,7 +349,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
             frag_material[k] = face_material[frag_face[k]]
         bary = np.empty((3, n))
         if mode != FLAT:  # a flat colour needs no barycentrics
-            barycentrics(frag_face, row, column, W, H, faces, clip, bary)
+            barycentrics(frag_face, row, column, ndc_x, ndc_y, faces, clip, bary)
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
@@ -362,8 +374,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                 if materials[frag_material[k], MAT_TEXTURE] >= 0:
                     material = materials[frag_material[k]]
                     adj = face_adjugate(clip, faces, f)
-                    b0, b1, b2, s = perspective_barycentrics(adj, 2.0 * (c + 0.5) / W - 1.0,
-                                                             2.0 * (H - r - 0.5) / H - 1.0)
+                    b0, b1, b2, s = perspective_barycentrics(adj, ndc_x[c], ndc_y[r])
                     texel = texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels,
                                        table, n_levels, screen)
                     col = _clamp01(modulate(texel, lo, hi))
