@@ -347,8 +347,8 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
         frag_material = np.empty(n, np.int32)
         for k in range(n):
             frag_material[k] = face_material[frag_face[k]]
-        bary = np.empty((3, n))
-        if mode != FLAT:  # a flat colour needs no barycentrics
+        bary = np.empty((3, n if mode != FLAT else 0))  # a flat colour needs none
+        if mode != FLAT:
             barycentrics(frag_face, row, column, ndc_x, ndc_y, faces, clip, bary)
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
