@@ -73,6 +73,13 @@ def test_wrap_matches_hand_tables(mode):
     assert [T.wrap(i, 1, mode) for i in range(-5, 6)] == [0] * 11
 
 
+@pytest.mark.parametrize("mode", [WRAP_REPEAT, WRAP_CLAMP, WRAP_MIRROR])
+def test_wrap_pair_is_two_wraps(mode):
+    for size in (1, 2, 3, 4, 5, 8, 12, 16):  # powers of two wrap by a mask, the others by %
+        for i in range(-3 * size - 2, 3 * size + 2):
+            assert T.wrap_pair(i, size, mode) == (T.wrap(i, size, mode), T.wrap(i + 1, size, mode))
+
+
 def test_wrap_registries():
     assert T.WRAP_MODES == {"repeat": 0, "clamp": 1, "mirror": 2}
     assert T.FILTERS == {"nearest": 0, "bilinear": 1, "trilinear": 2}

@@ -96,16 +96,23 @@ def wrap(i, size, mode):
     (GL_CLAMP_TO_EDGE); WRAP_MIRROR: (size − 1) − mirror((i mod 2 size) − size),
     mirror(a) = a if a >= 0 else −(1 + a) (GL_MIRRORED_REPEAT). Unknown modes clamp.
     """
+    # (A power-of-two size, as mip levels mostly are, wraps with a mask: an integer
+    # division costs tens of cycles, and a trilinear sample needs four.)
     if mode == WRAP_REPEAT:
+        if size & (size - 1) == 0:
+            return i & (size - 1)
         r = i % size
         if r < 0:
             r += size
         return r
     if mode == WRAP_MIRROR:
         n = 2 * size
-        r = i % n
-        if r < 0:
-            r += n
+        if n & (n - 1) == 0:
+            r = i & (n - 1)
+        else:
+            r = i % n
+            if r < 0:
+                r += n
         a = r - size
         if a < 0:
             a = -(1 + a)
@@ -118,6 +125,17 @@ def wrap(i, size, mode):
 
 
 @njit(cache=True)
+def wrap_pair(i, size, mode):
+    """(wrap(i), wrap(i + 1)): the two columns (or rows) of a bilinear footprint, with one
+    integer division for GL_REPEAT, not two (a bilinear sample made eight, a trilinear
+    sixteen, and they were most of its time)."""
+    r = wrap(i, size, mode)
+    if mode == WRAP_REPEAT:
+        return r, r + 1 if r + 1 < size else 0
+    return r, wrap(i + 1, size, mode)
+
+
+@njit(cache=True)
 def texel_fetch(texels, table, tex, level, i, j, wrap_s, wrap_t):
     """Texel (i, j) (i from the left, j from the bottom) of level ``level`` of texture ``tex``.
 
@@ -127,7 +145,12 @@ def texel_fetch(texels, table, tex, level, i, j, wrap_s, wrap_t):
     offset = table[tex, level, 0]
     w = table[tex, level, 1]
     h = table[tex, level, 2]
-    k = offset + wrap(j, h, wrap_t) * w + wrap(i, w, wrap_s)
+    return _texel(texels, offset + wrap(j, h, wrap_t) * w + wrap(i, w, wrap_s))
+
+
+@njit(cache=True, inline="always")
+def _texel(texels, k):
+    """Row k of the packed texels as (r, g, b, a) floats."""
     return (float(texels[k, 0]), float(texels[k, 1]), float(texels[k, 2]), float(texels[k, 3]))
 
 
@@ -157,12 +180,13 @@ def sample_bilinear(texels, table, tex, level, u, v, wrap_s, wrap_t):
     fy = math.floor(y)
     a = x - fx
     b = y - fy
-    i0 = int(fx)
-    j0 = int(fy)
-    r00, g00, b00, a00 = texel_fetch(texels, table, tex, level, i0, j0, wrap_s, wrap_t)
-    r10, g10, b10, a10 = texel_fetch(texels, table, tex, level, i0 + 1, j0, wrap_s, wrap_t)
-    r01, g01, b01, a01 = texel_fetch(texels, table, tex, level, i0, j0 + 1, wrap_s, wrap_t)
-    r11, g11, b11, a11 = texel_fetch(texels, table, tex, level, i0 + 1, j0 + 1, wrap_s, wrap_t)
+    i0, i1 = wrap_pair(int(fx), w, wrap_s)
+    j0, j1 = wrap_pair(int(fy), h, wrap_t)
+    offset = table[tex, level, 0]
+    r00, g00, b00, a00 = _texel(texels, offset + j0 * w + i0)
+    r10, g10, b10, a10 = _texel(texels, offset + j0 * w + i1)
+    r01, g01, b01, a01 = _texel(texels, offset + j1 * w + i0)
+    r11, g11, b11, a11 = _texel(texels, offset + j1 * w + i1)
     w00 = (1.0 - a) * (1.0 - b)
     w10 = a * (1.0 - b)
     w01 = (1.0 - a) * b
