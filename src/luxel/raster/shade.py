@@ -328,10 +328,11 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     ndc_x, ndc_y = pixel_ndc(W, H)
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
-        # 1. The fragments: pixel, face, material, perspective barycentrics; in one pass
-        # over the pixels, which also gives the others the background.
+        # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
+        # the block's pixels lists the covered ones and writes the background elsewhere.
         size = (bottom - top) * W
-        row, column, frag_face = np.empty(size, np.int32), np.empty(size, np.int32), np.empty(size, np.int32)
+        row, column = np.empty(size, np.int32), np.empty(size, np.int32)
+        frag_face = np.empty(size, np.int32)
         n = 0
         for r in range(top, bottom):
             for c in range(W):

@@ -223,9 +223,11 @@ class Scene:
                for node, M, m in nodes]
         if self._geometry is None or self._geometry[0] != key:
             self._geometry = (key, _concatenate(nodes, material_index))
-        positions, normals, uvs, faces, face_material, face_flat, parts, vertices = self._geometry[1]
+        (positions, normals, uvs, faces, face_material, face_flat, parts,
+         vertices) = self._geometry[1]
         return DrawList(positions, normals, uvs, faces, face_material, materials,
-                        pack_lights(self.lights), self.ambient, textures, parts, face_flat, vertices)
+                        pack_lights(self.lights), self.ambient, textures, parts, face_flat,
+                        vertices)
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
