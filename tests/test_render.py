@@ -1352,6 +1352,11 @@ def test_nested_transforms_compose_parent_times_child():
     assert np.array_equal(v[:, VERTEX_POSITION:VERTEX_POSITION + 3], draw.positions)
     assert np.array_equal(v[:, VERTEX_NORMAL:VERTEX_NORMAL + 3], draw.normals)
     assert np.array_equal(v[:, VERTEX_UV:VERTEX_UV + 2], draw.uvs)
+    # a DrawList built by hand (without vertices) gets the same table
+    import dataclasses
+    fields = {f.name: getattr(draw, f.name) for f in dataclasses.fields(draw)
+              if f.name != "vertices"}
+    assert np.array_equal(lx.DrawList(**fields).vertices, v)
 
 
 def test_material_inheritance_through_several_levels():

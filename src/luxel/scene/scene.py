@@ -102,7 +102,8 @@ class DrawList:
     face_flat: bool (F,), faces of meshes marked flat (shaded with their face normal by the
     ray tracer); vertices: float64 (V, 8), the same positions, normals and uvs interleaved
     (columns VERTEX_POSITION, VERTEX_NORMAL, VERTEX_UV), one 64-byte cache line per vertex:
-    what shading reads at a face's corners, so a corner costs one line, not three.
+    what shading reads at a face's corners, so a corner costs one line, not three (built
+    from the other three when not given).
     """
 
     positions: np.ndarray
@@ -116,7 +117,22 @@ class DrawList:
     textures: list
     parts: list
     face_flat: np.ndarray
-    vertices: np.ndarray
+    vertices: np.ndarray = None
+
+    def __post_init__(self):
+        if self.vertices is None:
+            self.vertices = interleave_vertices(self.positions, self.normals, self.uvs)
+
+
+def interleave_vertices(positions, normals, uvs):
+    """positions (V, 3), normals (V, 3), uvs (V, 2) → float64 (V, 8), read-only, one row per
+    vertex on its own 64-byte cache line (columns VERTEX_POSITION, VERTEX_NORMAL, VERTEX_UV)."""
+    vertices = aligned_empty((len(positions), 8))
+    vertices[:, VERTEX_POSITION:VERTEX_POSITION + 3] = positions
+    vertices[:, VERTEX_NORMAL:VERTEX_NORMAL + 3] = normals
+    vertices[:, VERTEX_UV:VERTEX_UV + 2] = uvs
+    vertices.flags.writeable = False
+    return vertices
 
 
 def _concatenate(nodes, material_index):
@@ -146,13 +162,9 @@ def _concatenate(nodes, material_index):
         arrays = (np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
                   np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
                   np.concatenate(face_flat))
-    vertices = aligned_empty((len(arrays[0]), 8))
-    vertices[:, VERTEX_POSITION:VERTEX_POSITION + 3] = arrays[0]
-    vertices[:, VERTEX_NORMAL:VERTEX_NORMAL + 3] = arrays[1]
-    vertices[:, VERTEX_UV:VERTEX_UV + 2] = arrays[2]
-    for a in arrays + (vertices,):
+    for a in arrays:
         a.flags.writeable = False
-    return (*arrays, parts, vertices)
+    return (*arrays, parts, interleave_vertices(*arrays[:3]))
 
 
 class Scene:
