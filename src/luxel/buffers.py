@@ -20,13 +20,18 @@ SMALL = 1 << 20  # bytes: below this, plain allocation is as fast
 ALIGN = 64  # bytes: every handed-out array starts on a cache line
 
 
+def _aligned_view(buffer, shape, dtype):
+    """An array of shape and dtype on bytes of ``buffer`` (uint8, at least ALIGN bytes more
+    than it needs), starting on a cache line."""
+    skip = -buffer.ctypes.data % ALIGN
+    return buffer[skip:skip + math.prod(shape) * dtype.itemsize].view(dtype).reshape(shape)
+
+
 def aligned_empty(shape, dtype=np.float64):
     """np.empty whose data start on a cache line (ALIGN bytes)."""
     dtype = np.dtype(dtype)
-    nbytes = math.prod(shape) * dtype.itemsize
-    raw = np.empty(nbytes + ALIGN, np.uint8)
-    skip = -raw.ctypes.data % ALIGN
-    return raw[skip:skip + nbytes].view(dtype).reshape(shape)
+    return _aligned_view(np.empty(math.prod(shape) * dtype.itemsize + ALIGN, np.uint8),
+                         tuple(shape), dtype)
 
 
 class BufferPool:
@@ -61,8 +66,7 @@ class BufferPool:
                 buffer = np.empty(nbytes + ALIGN, np.uint8)
                 self._trim(self.max_bytes - buffer.nbytes)
             self._buffers.append(buffer)
-            skip = -buffer.ctypes.data % ALIGN
-            return buffer[skip:skip + nbytes].view(dtype).reshape(shape)
+            return _aligned_view(buffer, shape, dtype)
 
     def _trim(self, budget):
         """Forget the oldest buffers, free ones first, until the pool fits in ``budget``."""
