@@ -1323,3 +1323,36 @@ def test_texture_load_not_a_path():
     with pytest.raises(lx.LuxelError, match="path|file") as exc:
         lx.Texture.load(None)
     _one_line(exc)
+
+
+def test_flatten_packs_a_set_of_textures_once():
+    """The kernels' packed texels (every mip level copied into one array) are built once
+    per set of textures, not per frame, and again when a material's texture changes."""
+    from luxel.shading.textures import pack_textures
+    checker, photo = lx.Texture.checker(2), lx.Texture(np.full((4, 8, 3), 0.25))
+    photo_alpha = lx.Texture(np.dstack([np.ones((4, 4, 3)), np.full((4, 4), 0.25)]))
+    material = lx.Material(texture=checker)
+    scene = lx.Scene()
+    scene.add(lx.primitives.plane(), material)
+    first = scene.flatten().packed_textures
+    assert scene.flatten().packed_textures is first
+    for got, want in zip(first[:3], pack_textures([checker])):
+        assert np.array_equal(got, want)
+    assert first[3].tolist() == [False]
+    for texture, alpha in ((photo, False), (photo_alpha, True)):
+        material.texture = texture
+        packed = scene.flatten().packed_textures
+        assert packed is not first and np.array_equal(packed[0], pack_textures([texture])[0])
+        assert packed[3].tolist() == [alpha]
+    material.texture = None
+    assert len(scene.flatten().textures) == 0 and scene.flatten().packed_textures[3].tolist() == [False]
+    # a DrawList built by hand packs its own textures
+    import dataclasses
+    material.texture = photo
+    draw = scene.flatten()
+    fields = {f.name: getattr(draw, f.name) for f in dataclasses.fields(draw)
+              if f.name != "packed_textures"}
+    by_hand = lx.DrawList(**fields).packed_textures
+    assert by_hand is not draw.packed_textures
+    for got, want in zip(by_hand, draw.packed_textures):
+        assert np.array_equal(got, want)

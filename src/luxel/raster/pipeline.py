@@ -16,7 +16,6 @@ from numba import njit, prange
 
 from .. import transforms as T
 from ..buffers import frame_buffers
-from ..shading.textures import pack_textures
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles, rasterize_tiles,
@@ -192,8 +191,7 @@ def render_raster(draw, camera, width, height, mode, specular_model, cull_backfa
     if len(new_vertices):
         new_window, new_fixed = viewport_stage(new_vertices, width, height)
         window, fixed = np.concatenate([window, new_window]), np.concatenate([fixed, new_fixed])
-    textures = pack_textures(draw.textures)
-    textures += (np.array([t.has_alpha for t in draw.textures] or [False]),)
+    textures = draw.packed_textures
     tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
     fragments = rasterize(window, fixed, triangles, skip, len(draw.faces), source, width, height,
                           cull_backfaces, tri_material, draw.materials, uv, textures)

@@ -10,7 +10,6 @@ import numba
 import numpy as np
 
 from ..shading.illumination import MAT_TRANSPARENCY
-from ..shading.textures import pack_textures
 from .bvh import build_bvh
 from .trace import render_rows
 
@@ -106,8 +105,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W))."""
     geometry, face_ids, extent, triangle_materials = cached_geometry(draw, analytic)
     eps = 1e-6 * extent  # secondary rays start this far off the surface (no acne)
-    texels, table, n_levels = pack_textures(draw.textures)
-    has_alpha = np.array([t.has_alpha for t in draw.textures] or [False])
+    texels, table, n_levels, has_alpha = draw.packed_textures
     # A pixel's ray cone: its angle (perspective) or its width (orthographic).
     if camera.orthographic:
         spread, width0 = 0.0, camera.height / height

@@ -13,6 +13,7 @@ from .. import transforms as T
 from ..buffers import aligned_empty
 from ..errors import LuxelError
 from ..geometry import Mesh
+from ..shading.textures import pack_textures
 from .lights import Light, pack_lights
 from .materials import DEFAULT_MATERIAL, Material
 
@@ -103,7 +104,9 @@ class DrawList:
     ray tracer); vertices: float64 (V, 8), the same positions, normals and uvs interleaved
     (columns VERTEX_POSITION, VERTEX_NORMAL, VERTEX_UV), one 64-byte cache line per vertex:
     what shading reads at a face's corners, so a corner costs one line, not three (built
-    from the other three when not given).
+    from the other three when not given); packed_textures: the textures as the kernels
+    read them, (texels, table, n_levels) of ``pack_textures`` and has_alpha bool
+    (n_textures,) (packed from ``textures`` when not given).
     """
 
     positions: np.ndarray
@@ -118,10 +121,19 @@ class DrawList:
     parts: list
     face_flat: np.ndarray
     vertices: np.ndarray = None
+    packed_textures: tuple = None
 
     def __post_init__(self):
         if self.vertices is None:
             self.vertices = interleave_vertices(self.positions, self.normals, self.uvs)
+        if self.packed_textures is None:
+            self.packed_textures = pack_for_kernels(self.textures)
+
+
+def pack_for_kernels(textures):
+    """pack_textures(textures) and each texture's has_alpha, bool (n_textures,) ([False]
+    with none): what both renderers' kernels take."""
+    return pack_textures(textures) + (np.array([t.has_alpha for t in textures] or [False]),)
 
 
 def interleave_vertices(positions, normals, uvs):
@@ -181,6 +193,7 @@ class Scene:
         self.root = Node(name="root")
         self.lights = []
         self._geometry = None  # (key, arrays) cached by flatten
+        self._packed_textures = ([], pack_for_kernels([]))  # (textures, packed), by flatten
         self.cameras = {}
 
     @classmethod
@@ -237,9 +250,14 @@ class Scene:
             self._geometry = (key, _concatenate(nodes, material_index))
         (positions, normals, uvs, faces, face_material, face_flat, parts,
          vertices) = self._geometry[1]
+        # Packing copies every mip level (22 MB for a 1024x1024 texture): once per set of
+        # textures, which cannot change (a Texture's levels are read-only).
+        cached, packed = self._packed_textures
+        if len(cached) != len(textures) or any(a is not b for a, b in zip(cached, textures)):
+            self._packed_textures = (textures, pack_for_kernels(textures))
         return DrawList(positions, normals, uvs, faces, face_material, materials,
                         pack_lights(self.lights), self.ambient, textures, parts, face_flat,
-                        vertices)
+                        vertices, self._packed_textures[1])
 
     def __repr__(self):
         return f"Scene({len(self.nodes())} meshes, {len(self.lights)} lights)"
