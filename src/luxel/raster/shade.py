@@ -115,7 +115,7 @@ def perspective_barycentrics(adj, px, py):
     return s0 / s, s1 / s, s2 / s, s
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per fragment: its 13 arguments cost more than a call
 def texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels, table, n_levels, screen):
     """The texel colour (r, g, b, a) seen in face f at the pixel whose perspective
     barycentrics are b (and s, adj from perspective_barycentrics).

@@ -135,45 +135,36 @@ def wrap_pair(i, size, mode):
     return r, wrap(i + 1, size, mode)
 
 
-@njit(cache=True)
-def texel_fetch(texels, table, tex, level, i, j, wrap_s, wrap_t):
-    """Texel (i, j) (i from the left, j from the bottom) of level ``level`` of texture ``tex``.
-
-    The indices are wrapped first (`wrap`, per axis). texels: float32 (N, 4);
-    table: int64 (n_textures, MAX_LEVELS, 3). Returns (r, g, b, a) as floats.
-    """
-    offset = table[tex, level, 0]
-    w = table[tex, level, 1]
-    h = table[tex, level, 2]
-    return _texel(texels, offset + wrap(j, h, wrap_t) * w + wrap(i, w, wrap_s))
-
-
 @njit(cache=True, inline="always")
 def _texel(texels, k):
     """Row k of the packed texels as (r, g, b, a) floats."""
     return (float(texels[k, 0]), float(texels[k, 1]), float(texels[k, 2]), float(texels[k, 3]))
 
 
+@njit(cache=True, inline="always")
+def _level(table, tex, level):
+    """(offset, width, height) of level ``level`` of texture ``tex`` in the packed texels."""
+    return table[tex, level, 0], table[tex, level, 1], table[tex, level, 2]
+
+
 @njit(cache=True)
-def sample_nearest(texels, table, tex, level, u, v, wrap_s, wrap_t):
-    """GL_NEAREST on one level: texel (floor(u W), floor(v H)), wrapped (SPEC §5)."""
-    w = table[tex, level, 1]
-    h = table[tex, level, 2]
+def sample_nearest(texels, offset, w, h, u, v, wrap_s, wrap_t):
+    """GL_NEAREST on one level (texels[offset:], w x h): texel (floor(u W), floor(v H)),
+    each index wrapped (`wrap`, per axis; SPEC §5)."""
     i = int(math.floor(_clamp_coord(u * w)))
     j = int(math.floor(_clamp_coord(v * h)))
-    return texel_fetch(texels, table, tex, level, i, j, wrap_s, wrap_t)
+    return _texel(texels, offset + wrap(j, h, wrap_t) * w + wrap(i, w, wrap_s))
 
 
 @njit(cache=True)
-def sample_bilinear(texels, table, tex, level, u, v, wrap_s, wrap_t):
-    """GL_LINEAR on one level: the 4 texels around (u W − 0.5, v H − 0.5) (SPEC §5).
+def sample_bilinear(texels, offset, w, h, u, v, wrap_s, wrap_t):
+    """GL_LINEAR on one level (texels[offset:], w x h): the 4 texels around
+    (u W − 0.5, v H − 0.5) (SPEC §5).
 
     With x = u W − 0.5, y = v H − 0.5, i0 = floor(x), j0 = floor(y), α = x − i0,
     β = y − j0: (1−α)(1−β) τ(i0, j0) + α(1−β) τ(i0+1, j0) + (1−α)β τ(i0, j0+1)
     + αβ τ(i0+1, j0+1), each index wrapped on its own (GL 2.1 eq. 3.25).
     """
-    w = table[tex, level, 1]
-    h = table[tex, level, 2]
     x = _clamp_coord(u * w - 0.5)
     y = _clamp_coord(v * h - 0.5)
     fx = math.floor(x)
@@ -182,7 +173,6 @@ def sample_bilinear(texels, table, tex, level, u, v, wrap_s, wrap_t):
     b = y - fy
     i0, i1 = wrap_pair(int(fx), w, wrap_s)
     j0, j1 = wrap_pair(int(fy), h, wrap_t)
-    offset = table[tex, level, 0]
     r00, g00, b00, a00 = _texel(texels, offset + j0 * w + i0)
     r10, g10, b10, a10 = _texel(texels, offset + j0 * w + i1)
     r01, g01, b01, a01 = _texel(texels, offset + j1 * w + i0)
@@ -228,29 +218,27 @@ def sample(texels, table, n_levels, tex, filt, wrap_s, wrap_t, u, v, dudx, dvdx,
     texels: float32 (N, 4); table: int64 (n, MAX_LEVELS, 3); n_levels: int64 (n,).
     Returns (r, g, b, a).
     """
-    # Level 0 as an int64 variable, not the constant 0: Numba compiles a helper once per
-    # argument type, and a literal 0 is a type of its own (Literal[int](0)), so the
-    # constant would compile sample_bilinear and texel_fetch twice (~0.4 s of a cold
-    # start). The machine code is the same once LLVM has inlined them.
-    level0 = np.int64(0)
+    # A level goes to the filters as its (offset, width, height), not as the table: Numba
+    # passes an array as seven machine words, and passing arrays down three calls per
+    # fragment was a sixth of a textured frame's time.
     if filt == FILTER_NEAREST:
-        return sample_nearest(texels, table, tex, level0, u, v, wrap_s, wrap_t)
+        return sample_nearest(texels, *_level(table, tex, 0), u, v, wrap_s, wrap_t)
     if filt != FILTER_TRILINEAR:
-        return sample_bilinear(texels, table, tex, level0, u, v, wrap_s, wrap_t)
+        return sample_bilinear(texels, *_level(table, tex, 0), u, v, wrap_s, wrap_t)
     lam = level_of_detail(table, tex, dudx, dvdx, dudy, dvdy)
     if not (lam > 0.0):
-        return sample_bilinear(texels, table, tex, level0, u, v, wrap_s, wrap_t)
+        return sample_bilinear(texels, *_level(table, tex, 0), u, v, wrap_s, wrap_t)
     last = n_levels[tex] - 1
     if lam >= last:
-        return sample_bilinear(texels, table, tex, last, u, v, wrap_s, wrap_t)
+        return sample_bilinear(texels, *_level(table, tex, last), u, v, wrap_s, wrap_t)
     fl = math.floor(lam)
     f = lam - fl
     d1 = int(fl)
     d2 = d1 + 1
     if d2 > last:
         d2 = last
-    r1, g1, b1, a1 = sample_bilinear(texels, table, tex, d1, u, v, wrap_s, wrap_t)
-    r2, g2, b2, a2 = sample_bilinear(texels, table, tex, d2, u, v, wrap_s, wrap_t)
+    r1, g1, b1, a1 = sample_bilinear(texels, *_level(table, tex, d1), u, v, wrap_s, wrap_t)
+    r2, g2, b2, a2 = sample_bilinear(texels, *_level(table, tex, d2), u, v, wrap_s, wrap_t)
     return (r1 + f * (r2 - r1), g1 + f * (g2 - g1), b1 + f * (b2 - b1), a1 + f * (a2 - a1))
 
 
