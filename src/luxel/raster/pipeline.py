@@ -20,7 +20,7 @@ from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles, rasterize_tiles,
                         setup_triangles)
-from .schedule import scattered
+from .schedule import interleaved
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
@@ -157,7 +157,7 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     coverage = frame_buffers.empty((height, width), np.int32)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
-    rasterize_tiles(scattered(len(start) - 1), triangles, fixed, window, order, box, start,
+    rasterize_tiles(interleaved(len(start) - 1), triangles, fixed, window, order, box, start,
                     items, tiles_x, width, height,
                     n_faces, source, face, depth, coverage, tri_material, materials, uv,
                     cutouts, table, n_levels, has_alpha)
@@ -175,7 +175,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
     mesh = (draw.faces, draw.vertices, clip, draw.face_material)
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
-    blocks = scattered((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
+    blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
                   table, n_levels, background)
     return color

@@ -268,7 +268,7 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
                     height, n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
                     texels, table, n_levels, texture_alpha):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel), in the
-    order ``tiles`` (int64 (tiles,), schedule.scattered); each first clears its pixels
+    order ``tiles`` (int64 (tiles,), schedule.interleaved); each first clears its pixels
     (face −1, depth 1.0 the far plane, coverage 0), which then stay in cache for its
     triangles.
 

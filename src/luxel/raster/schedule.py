@@ -2,23 +2,24 @@
 
 Numba's prange gives each thread one contiguous run of iterations, while the work on screen
 is uneven (a model in the middle, sky around it): a straight split leaves one thread with
-most of the model. (Dealing the tiles to the threads by an estimate of their work, triangles
-plus pixels, balanced the estimate exactly but measured slower than this order on the
-dragon and the small bunny, so it is not used.)
+most of the model. So the regions are dealt to the threads like cards: with T threads,
+thread t gets regions t, t + T, t + 2T, ..., every thread a comb through the whole screen,
+and all of them walk down it in step. Measured per region (cycle counter) on the bunny and
+the dragon at 1920x1080 and 640x480, the busiest thread then has 1.00-1.03x the mean work;
+with the golden-ratio scatter used before it had up to 1.20x. (Dealing the regions by an
+estimate of their work, triangles plus pixels, balanced the estimate exactly but measured
+slower on the dragon and the small bunny.)
 """
 
-import math
-
+import numba
 import numpy as np
 
 
-def scattered(n):
-    """int64 (n,): 0..n−1 in an order that scatters neighbours, for parallel loops over
-    screen regions. prange gives each thread a contiguous range of iterations and the
-    work on screen is uneven (a model in the middle, sky above), so iteration k does
-    region (k · stride) mod n — a permutation, with stride coprime to n, near n / φ.
-    (Plain NumPy, passed to the kernels: compiled, it cost half a second of a cold start.)"""
-    stride = max(1, int(n * 0.618)) if n > 2 else 1
-    while math.gcd(stride, n) != 1:
-        stride += 1
-    return (np.arange(n) * stride) % n
+def interleaved(n, threads=None):
+    """int64 (n,): 0..n−1 listed thread by thread, region r going to thread r mod T
+    (T = threads, default Numba's thread count), so the contiguous run of iterations that
+    prange gives thread t is regions t, t + T, t + 2T, ... (Plain NumPy, passed to the
+    kernels: compiled, an order cost half a second of a cold start.)"""
+    T = max(1, min(n, threads or numba.get_num_threads()))
+    return np.concatenate([np.arange(t, n, T, dtype=np.int64) for t in range(T)] or
+                          [np.zeros(0, np.int64)])

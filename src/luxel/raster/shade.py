@@ -307,7 +307,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     n_levels, background):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
-    ``blocks`` (schedule.scattered).
+    ``blocks`` (schedule.interleaved).
 
     mesh = (faces, vertices, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
