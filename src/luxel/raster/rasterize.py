@@ -153,7 +153,7 @@ def _edge_bias(dx, dy):
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # per fragment: a call passed 5 arrays and 14 numbers
 def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
     """The alpha test (SPEC §5): True when the texel under this fragment has alpha < 0.5.
 
