@@ -166,9 +166,9 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
-    slot_of = np.zeros(1, np.int64)
+    slot_of = np.zeros(1, np.int32)
     if mode == GOURAUD:  # per-vertex scratch: where a block put the vertex's colours
-        slot_of = frame_buffers.empty(len(draw.positions), np.int64)
+        slot_of = frame_buffers.empty(len(draw.positions), np.int32)
         slot_of.fill(-1)
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out

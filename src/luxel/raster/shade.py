@@ -246,6 +246,14 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
 
 
+# Gouraud's slot_of entries: block << ROW_BITS | row in that block's table. A block lists
+# at most 3 corners for each of its BLOCK_ROWS x 16384 pixels (< 2^19 rows), and an image
+# has at most 16384 / BLOCK_ROWS = 2048 blocks (2^11), so both fit in an int32: half the
+# memory of int64 to look up (1.75 MB for the dragon), 0.96-0.99x Gouraud's step there.
+ROW_BITS = 19
+ROW_MASK = (1 << ROW_BITS) - 1
+
+
 @njit(cache=True)
 def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials, lights,
                   ambient, specular_model, block, slot_of, base, extra):
@@ -255,8 +263,8 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     normals, each clamped as _store_parts does, interpolated with the barycentrics.
 
     Each vertex the batch needs is lit once, into the batch's own table lit (m, 6), in
-    the order the fragments first need them; slot_of (V,) int64 (−1 on a frame's first
-    call) says where: block << 32 | its row in that block's table. A vertex another
+    the order the fragments first need them; slot_of (V,) int32 (−1 on a frame's first
+    call) says where: block << ROW_BITS | its row in that block's table. A vertex another
     block put is lit again here. slot_of may be written meanwhile by another thread:
     then a vertex is just lit once more, to the same value. (A (V, 6) table of every
     vertex's colours, written and read by vertex, waited on memory at every row: on the
@@ -264,7 +272,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     n = frag_face.shape[0]
     slot = np.empty((3, n), np.int32)  # each corner's row in lit
     todo, todo_material = np.empty(3 * n, np.int32), np.empty(3 * n, np.int32)
-    tag = np.int64(block) << 32
+    tag = block << ROW_BITS
     m = 0
     for k in range(n):
         if k + AHEAD < n:
@@ -273,8 +281,8 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
         for corner in range(3):
             v = faces[f, corner]
             where = slot_of[v]
-            if where >> 32 == block:  # (−1 >> 32 is −1: no block)
-                slot[corner, k] = where & 0xFFFFFFFF
+            if where >> ROW_BITS == block:  # (−1 >> ROW_BITS is −1: no block)
+                slot[corner, k] = where & ROW_MASK
             else:
                 slot_of[v] = tag | m
                 slot[corner, k] = m
@@ -312,7 +320,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     mesh = (faces, vertices, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics); lighting = (materials, lights,
-    ambient, camera, specular_model); slot_of int64 (V,), all −1, is Gouraud's
+    ambient, camera, specular_model); slot_of int32 (V,), all −1, is Gouraud's
     per-vertex scratch (gouraud_parts); texels is None for a frame
     without textures.
 
