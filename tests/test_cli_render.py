@@ -455,3 +455,35 @@ def test_real_process_broken_file_is_one_line(tmp_path):
     assert lines == ["luxel: error: broken.yaml:5:12: nodes[0].mesh: unknown mesh 'bal'; "
                      "did you mean 'ball'?"]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["broken.yaml"]
+
+
+def test_compiled_tells_a_first_call_apart(tmp_path, monkeypatch):
+    """_jitcache.compiled: False for a cached kernel never compiled (its first call will
+    compile: the CLI says so), True once it has machine code, in memory or on disk."""
+    import importlib
+    import sys
+
+    from luxel._jitcache import compiled
+
+    (tmp_path / "fresh_kernels.py").write_text(
+        "from numba import njit\n\n@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    module = importlib.import_module("fresh_kernels")
+    assert compiled(module.twice) is False
+    assert module.twice(21) == 42
+    assert compiled(module.twice) is True
+    del sys.modules["fresh_kernels"]
+    reloaded = importlib.import_module("fresh_kernels")       # a new process, as it were
+    assert not reloaded.twice.overloads and compiled(reloaded.twice) is True
+
+
+def test_first_run_hint_names_the_wait_only_when_kernels_must_compile(monkeypatch):
+    import luxel._jitcache as jitcache
+
+    monkeypatch.setattr(jitcache, "compiled", lambda kernel: False)
+    for renderer, seconds in (("raster", "15"), ("raytrace", "25")):
+        hint = cli._first_run_hint(renderer, "gouraud")
+        assert hint == f" (first run: compiling, ~{seconds} s)"
+    assert cli._first_run_hint("raster", "phong", seconds=20) == " (first run: compiling, ~20 s)"
+    monkeypatch.setattr(jitcache, "compiled", lambda kernel: True)
+    assert cli._first_run_hint("raster", "flat") == ""

@@ -119,3 +119,16 @@ def invalidate_stale_kernels():
             stamp.write_text(f"{fingerprint}\n{current}\n")
         except OSError:
             pass
+
+
+def compiled(dispatcher):
+    """Whether a call of the Numba kernel ``dispatcher`` can use machine code that already
+    exists (compiled in this process, or in Numba's cache on disk): False means its first
+    call compiles. Answers True when that cannot be told (Numba's cache layout is not
+    public), so at worst a first-run hint is left out."""
+    if dispatcher.overloads:
+        return True
+    try:
+        return os.path.exists(dispatcher._cache._cache_file._index_path)
+    except AttributeError:
+        return True

@@ -245,9 +245,11 @@ def demo(output, width, height, specular, srgb, shading):
                           console=console, transient=True) as bar:
                 task = bar.add_task("rendering", total=3)
 
+                hint = _first_run_hint("raster", "phong", seconds=20)  # three modes
+
                 def progress(done, total, label):
                     bar.update(task, completed=done, total=total,
-                               description=f"rendering {label}" if done < total else "done")
+                               description=f"rendering {label}{hint}" if done < total else "done")
 
                 pixels = render_demo(width, height, specular=specular, srgb=srgb,
                                      progress=progress)
@@ -257,7 +259,8 @@ def demo(output, width, height, specular, srgb, shading):
         if console is None:
             pixels = render_panel(shading, width, height, specular=specular, srgb=srgb)
         else:
-            with console.status(f"luxel demo: rendering {shading}"):
+            with console.status(f"luxel demo: rendering {shading}"
+                                + _first_run_hint("raster", shading)):
                 pixels = render_panel(shading, width, height, specular=specular, srgb=srgb)
     _write(save_image, pixels, output)
     seconds = time.perf_counter() - start
@@ -659,6 +662,23 @@ def format_scene_info(info):
     return "\n".join(lines)
 
 
+def _first_run_hint(renderer, shading, seconds=None):
+    """' (first run: compiling, ~N s)' when the kernels this render needs are not compiled
+    yet, else '' (a first render waits 13-25 s on Numba, with nothing else to show for it).
+    seconds: how long to announce (default: one render's compile, as the README gives it)."""
+    from ._jitcache import compiled
+
+    if renderer == "raster":
+        from .raster.shade import SHADERS, SHADING_MODES
+        kernel, typical = SHADERS[SHADING_MODES[shading]], 15
+    else:
+        from .raytrace.trace import render_rows
+        kernel, typical = render_rows, 25
+    if compiled(kernel):
+        return ""
+    return f" (first run: compiling, ~{seconds or typical} s)"
+
+
 class _Spinner:
     """A rich spinner on `console` that appears only after `delay` seconds (so quick
     renders print nothing); a no-op when `console` is None (stderr is not a terminal)."""
@@ -805,7 +825,8 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
         name, camera = pick_camera(loaded, scene, camera_name)
         triangles = sum(node.mesh.triangle_count for node, _, _ in loaded.nodes())
         what = shading if renderer == "raster" else "ray traced"
-        spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {what}")
+        spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {what}"
+                       + _first_run_hint(renderer, shading))
         rendered = time.perf_counter()
         with _RayProgress(console, spinner, width * samples) as progress:
             frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
