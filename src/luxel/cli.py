@@ -245,7 +245,8 @@ def demo(output, width, height, specular, srgb, shading):
                           console=console, transient=True) as bar:
                 task = bar.add_task("rendering", total=3)
 
-                hint = _first_run_hint("raster", "phong", seconds=20)  # three modes
+                hint = next(filter(None, (_first_run_hint("raster", mode, seconds=20)
+                                          for mode in SHADINGS)), "")  # three modes
 
                 def progress(done, total, label):
                     bar.update(task, completed=done, total=total,

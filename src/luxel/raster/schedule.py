@@ -21,5 +21,4 @@ def interleaved(n, threads=None):
     prange gives thread t is regions t, t + T, t + 2T, ... (Plain NumPy, passed to the
     kernels: compiled, an order cost half a second of a cold start.)"""
     T = max(1, min(n, threads or numba.get_num_threads()))
-    return np.concatenate([np.arange(t, n, T, dtype=np.int64) for t in range(T)] or
-                          [np.zeros(0, np.int64)])
+    return np.concatenate([np.arange(t, n, T, dtype=np.int64) for t in range(T)])

@@ -252,7 +252,7 @@ class Scene:
          vertices) = self._geometry[1]
         # Packing copies every mip level (22 MB for a 1024x1024 texture): once per set of
         # textures, which cannot change (a Texture's levels are read-only).
-        cached, packed = self._packed_textures
+        cached = self._packed_textures[0]
         if len(cached) != len(textures) or any(a is not b for a, b in zip(cached, textures)):
             self._packed_textures = (textures, pack_for_kernels(textures))
         return DrawList(positions, normals, uvs, faces, face_material, materials,
