@@ -41,8 +41,18 @@ finally:
 
 __version__ = "0.1.0"
 
+
+def show(scene, camera=None, width=640, height=480, **render_options):
+    """The interactive viewer in a Jupyter notebook (luxel.view.widget.show): a live
+    widget with the controls of ``luxel view``, or a still image and a hint without
+    anywidget."""
+    from .view.widget import show as show_widget  # starlette etc. load only when asked
+
+    return show_widget(scene, camera, width, height, **render_options)
+
+
 __all__ = [
     "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light", "LuxelError",
     "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene", "SpotLight",
-    "Texture", "primitives", "render", "transforms",
+    "Texture", "primitives", "render", "show", "transforms",
 ]

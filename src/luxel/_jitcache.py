@@ -29,15 +29,22 @@ PACKAGE_PATH = os.path.dirname(os.path.abspath(__file__))  # as imported: Numba'
 STAMP = PACKAGE / "__pycache__" / "luxel-kernels.stamp"
 
 
+#: Sub-packages that hold no Numba kernel and that no kernel calls into: editing them
+#: cannot make a cached kernel stale, so they are left out (the viewer's web code).
+NO_KERNELS = ("view",)
+
+
 def source_files():
-    """Every luxel source file (*.py below the package), sorted, as paths relative to it."""
+    """Every luxel source file (*.py below the package, outside NO_KERNELS), sorted, as
+    paths relative to it."""
     found = []
 
     def walk(folder, prefix):
         with os.scandir(folder) as entries:
             for entry in entries:
                 if entry.is_dir(follow_symlinks=False):
-                    if entry.name != "__pycache__":
+                    if entry.name != "__pycache__" and not (prefix == "" and
+                                                            entry.name in NO_KERNELS):
                         walk(entry.path, prefix + entry.name + "/")
                 elif entry.name.endswith(".py"):
                     found.append(prefix + entry.name)

@@ -865,5 +865,37 @@ def info(scene, as_json):
     else:
         click.echo(format_scene_info(facts))
 
+@main.command(short_help="Look at a scene file in the browser: orbit, switch shading, edit lights.")
+@click.argument("scene", type=SCENE_FILE, metavar="SCENE")
+@click.option("--host", default="127.0.0.1", show_default=True,
+              help="Address to listen on. The default answers this machine only; 0.0.0.0 "
+                   "listens on every interface (a warning says so). From elsewhere, prefer "
+                   "an SSH tunnel: ssh -L 8000:127.0.0.1:8000 host, then --port 8000.")
+@click.option("--port", type=click.IntRange(0, 65535), default=0, show_default=True,
+              help="Port to listen on; 0 picks a free one.")
+@click.option("--no-browser", is_flag=True, default=False,
+              help="Print the URL only; do not open a browser.")
+@click.option("--width", type=click.IntRange(1, 4096), default=640, show_default=True,
+              metavar="PIXELS", help="Frame width in pixels.")
+@click.option("--height", type=click.IntRange(1, 4096), default=480, show_default=True,
+              metavar="PIXELS", help="Frame height in pixels.")
+@click.option("--camera", "camera_name", default=None, metavar="NAME",
+              help="Start from this camera of the file [default: the first one; a file with "
+                   "no camera is framed automatically].")
+def view(scene, host, port, no_browser, width, height, camera_name):
+    """Serve an interactive view of the scene file SCENE on a local web page: drag to
+    orbit, right/shift-drag to pan, wheel to zoom, double-click to reframe; switch
+    renderer, shading, specular model, culling and term; turn lights on and off and move
+    them; edit the materials. Keys: 1/2/3 flat/Gouraud/Phong, r renderer, b Blinn,
+    c culling, t next term, f reframe, s save a PNG.
+
+    The URL carries a token made for this run: only a browser given the URL can use the
+    viewer. Ctrl-C stops it.
+    """
+    from .view.server import run_view
+
+    run_view(scene, host, port, not no_browser, width, height, camera_name)
+
+
 if __name__ == "__main__":  # pragma: no cover
     main()
