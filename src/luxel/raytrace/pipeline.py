@@ -59,27 +59,17 @@ def prepare_geometry(draw, analytic):
 _PREPARED = {}  # (id(positions), id(faces), analytic) -> (weakrefs, prepared)
 
 
-def _scene_extent(positions, geometry):
-    """The diagonal of the scene's bounds, analytic spheres included (1.0 if empty)."""
-    lo, hi = (positions.min(0), positions.max(0)) if len(positions) else (0, 0)
-    extent = float(np.linalg.norm(np.asarray(hi) - np.asarray(lo))) or 1.0
-    for c, r in zip(geometry[12], geometry[13]):
-        extent = max(extent, float(np.abs(c).max() + r))
-    return extent
-
-
 def cached_geometry(draw, analytic):
     """prepare_geometry, reused while the DrawList's (read-only, cached by Scene.flatten)
     arrays are the same objects — so a BVH is built once per scene, not once per frame.
-    Returns (geometry, face_ids, the scene's extent, the material indices the triangles
-    use): what a frame needs of the geometry, none of it recomputed per frame."""
+    Returns (geometry, face_ids, the material indices the triangles use): what a frame
+    needs of the geometry, none of it recomputed per frame."""
     key = (id(draw.positions), id(draw.faces), bool(analytic))
     hit = _PREPARED.get(key)
     if hit is not None and hit[0][0]() is draw.positions and hit[0][1]() is draw.faces:
         return hit[1]
     geometry, face_ids = prepare_geometry(draw, analytic)
-    prepared = (geometry, face_ids, _scene_extent(draw.positions, geometry),
-                np.unique(geometry[10]))
+    prepared = (geometry, face_ids, np.unique(geometry[10]))
     if len(_PREPARED) >= 4:
         _PREPARED.pop(next(iter(_PREPARED)))
     _PREPARED[key] = ((weakref.ref(draw.positions), weakref.ref(draw.faces)), prepared)
@@ -103,8 +93,7 @@ def camera_rays(camera, width, height):
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
                     samples=1, shadows=True, fresnel=False, analytic=True, progress=None):
     """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W))."""
-    geometry, face_ids, extent, triangle_materials = cached_geometry(draw, analytic)
-    eps = 1e-6 * extent  # secondary rays start this far off the surface (no acne)
+    geometry, face_ids, triangle_materials = cached_geometry(draw, analytic)
     texels, table, n_levels, has_alpha = draw.packed_textures
     # A pixel's ray cone: its angle (perspective) or its width (orthographic).
     if camera.orthographic:
@@ -116,8 +105,8 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     see_through = bool(has_alpha.any())
     kt = draw.materials[:, MAT_TRANSPARENCY:MAT_TRANSPARENCY + 3]
     opaque_triangles = not (kt[triangle_materials] != 0.0).any()
-    options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), eps, spread,
-               width0, see_through, bool(opaque_triangles))
+    options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), spread, width0,
+               see_through, bool(opaque_triangles))
     color = np.zeros((height, width, 3), np.float32)
     depth = np.ones((height, width), np.float32)
     face_id = np.full((height, width), -1, np.int32)

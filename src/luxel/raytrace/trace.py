@@ -23,7 +23,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE, MAT_UV,
+from ..shading.illumination import (LIGHT_POSITION, MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY,
+                                    MAT_TEXTURE, MAT_UV,
                                     MAT_TRANSPARENCY, MAT_WRAP_S, MAT_WRAP_T, illuminate_parts,
                                     incidence, material_uv, modulate)
 from ..shading.textures import sample
@@ -40,6 +41,16 @@ STACK = 64          # pending rays per pixel; a ray pushes at most two, so depth
 STACK_FIELDS = 13   # origin (3), direction (3), weight (3), depth, tmin, tmax, cone width
 SHADOW_STEPS = 32   # transparent surfaces one shadow ray may cross
 ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
+
+# Secondary rays start OFFSET * M off their surface, and shadow rays end OFFSET * M' short
+# of their light (SPEC §6), M the magnitude of the numbers the hit point was computed from
+# (`hit_point`) and M' the light position's. The hit point is then within a few ulps of M
+# of the true surface, and tracing a ray from it against its own surface again errs by
+# about c ulps(M) / sin(theta) (c ~ 10 roundings, theta a triangle's smallest angle);
+# 2**-36 M is 2**17 ulps of M, so even a sliver of 0.01 degrees does not hit itself —
+# and nothing depends on the size of the scene: a unit sphere's rays start 1.5e-11 off it
+# beside any floor (Wächter and Binder, Ray Tracing Gems ch. 6; pbrt's error bounds).
+OFFSET = 2.0 ** -36
 
 
 # Per-ray helpers that take the whole geometry tuple (16 arrays) are inlined: Numba passes
@@ -89,6 +100,30 @@ def surface(kind, index, b1, b2, P, geometry):
                    b0 * normals[i, 1] + b1 * normals[j, 1] + b2 * normals[k, 1],
                    b0 * normals[i, 2] + b1 * normals[j, 2] + b2 * normals[k, 2]))
     return ng, n, face_material[index]
+
+
+@njit(cache=True, inline="always")
+def hit_point(o, d, t, kind, index, b1, b2, geometry):
+    """The hit point of o + t d and M, the magnitude of the numbers it is computed from
+    (see OFFSET). It is recomputed from the surface, not the ray, so its error is a few
+    ulps of M whatever the ray's origin: a triangle's from its barycentrics (Wächter and
+    Binder), a sphere's projected onto the sphere (pbrt)."""
+    _, _, _, _, _, _, positions, _, _, faces, _, _, centres, radii, _, _ = geometry
+    if kind == SPHERE:
+        c = (centres[index, 0], centres[index, 1], centres[index, 2])
+        v = sub((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), c)
+        k = radii[index] / math.sqrt(dot(v, v))
+        M = max(abs(c[0]), abs(c[1]), abs(c[2])) + radii[index]
+        return (c[0] + k * v[0], c[1] + k * v[1], c[2] + k * v[2]), M
+    i, j, k = faces[index, 0], faces[index, 1], faces[index, 2]
+    b0 = 1.0 - b1 - b2
+    a = (positions[i, 0], positions[i, 1], positions[i, 2])
+    b = (positions[j, 0], positions[j, 1], positions[j, 2])
+    c = (positions[k, 0], positions[k, 1], positions[k, 2])
+    M = max(max(abs(a[0]), abs(a[1]), abs(a[2])), max(abs(b[0]), abs(b[1]), abs(b[2])),
+            max(abs(c[0]), abs(c[1]), abs(c[2])))
+    return (b0 * a[0] + b1 * b[0] + b2 * c[0], b0 * a[1] + b1 * b[1] + b2 * c[1],
+            b0 * a[2] + b1 * b[2] + b2 * c[2]), M
 
 
 @njit(cache=True)
@@ -192,8 +227,17 @@ def _orient(d, ng, n):
 
 
 @njit(cache=True)
-def _offset(P, n, eps):
-    return (P[0] + eps * n[0], P[1] + eps * n[1], P[2] + eps * n[2])
+def _offset(P, n, delta):
+    return (P[0] + delta * n[0], P[1] + delta * n[1], P[2] + delta * n[2])
+
+
+@njit(cache=True)
+def _light_end(light, dist):
+    """Where a shadow ray towards ``light`` at distance dist ends: OFFSET * M short of it,
+    M the light position's magnitude (inf for a directional light)."""
+    M = max(abs(light[LIGHT_POSITION]), abs(light[LIGHT_POSITION + 1]),
+            abs(light[LIGHT_POSITION + 2]))
+    return dist - OFFSET * M
 
 
 @njit(cache=True)
@@ -204,65 +248,67 @@ def _filtered(light, material):
 
 
 @njit(cache=True, inline="always")
-def transmission(P, light, geometry, materials, textures, eps, scratch, see_through,
+def transmission(P, light, geometry, materials, textures, tmin, scratch, see_through,
                  opaque_triangles):
     """How much of ``light`` reaches P, per channel: 1 unblocked, 0 behind an opaque
     surface, and the product of the kt of every transparent surface crossed (shadow rays
-    are not bent, SPEC §6). opaque_triangles: every triangle's kt is 0 (then, without
-    cut-out texels, `_through_spheres` answers the same faster)."""
+    are not bent, SPEC §6). The shadow ray is P + t L over tmin < t < the light's
+    distance less OFFSET * its magnitude (`_light_end`); it is one ray however many
+    surfaces it crosses: each crossing at t moves the start of the search to t (the
+    same surface gives the same t again, so it is not counted twice).
+    opaque_triangles: every triangle's kt is 0 (then, without cut-out texels,
+    `_through_spheres` answers the same faster)."""
     L, dist, factor = incidence(light, P)
     if factor == 0.0:
         return (0.0, 0.0, 0.0)
+    end = _light_end(light, dist)
     if opaque_triangles and not see_through:
-        return _through_spheres(P, L, dist, geometry, materials, eps, scratch[0])
+        return _through_spheres(P, L, tmin, end, geometry, materials, scratch[0])
     light_left = (1.0, 1.0, 1.0)  # per channel
-    o = P
-    remaining = dist
+    near = tmin
     for _ in range(SHADOW_STEPS):
-        t, kind, index, b1, b2 = visible_hit(o, L, eps, remaining, geometry, scratch, materials,
+        t, kind, index, b1, b2 = visible_hit(P, L, near, end, geometry, scratch, materials,
                                              textures, see_through)
         if kind == MISS:
             return light_left
         light_left = _filtered(light_left, materials[material_of(kind, index, geometry)])
         if light_left == (0.0, 0.0, 0.0):
             return light_left
-        o = (o[0] + t * L[0], o[1] + t * L[1], o[2] + t * L[2])
-        remaining -= t
+        near = t
     return (0.0, 0.0, 0.0)
 
 
 @njit(cache=True, inline="always")
-def _through_spheres(P, L, dist, geometry, materials, eps, stack):
-    """`transmission`'s walk from P towards a light at distance dist along L when every
-    triangle is opaque and nothing is cut out: the same steps and the same answer, but a
-    triangle anywhere before the next sphere ends it — found by an any-hit BVH query,
-    which stops at the first triangle, where the general walk needs the nearest.
+def _through_spheres(P, L, tmin, end, geometry, materials, stack):
+    """`transmission`'s walk along P + t L, tmin < t < end, when every triangle is opaque
+    and nothing is cut out: the same steps and the same answer, but a triangle anywhere
+    before the next sphere ends it — found by an any-hit BVH query, which stops at the
+    first triangle, where the general walk needs the nearest.
 
-    A step of the general walk takes the nearest hit in (eps, remaining); spheres lose
-    ties to triangles there (`nearest_hit`), so a triangle ends the walk exactly when
-    one lies at t <= t_sphere (t < remaining with no sphere ahead)."""
+    A step of the general walk takes the nearest hit in (near, end); spheres lose ties
+    to triangles there (`nearest_hit`), so a triangle ends the walk exactly when one
+    lies at t <= t_sphere (t < end with no sphere ahead)."""
     lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, sphere_material, _ = \
         geometry
     light_left = (1.0, 1.0, 1.0)  # per channel
-    o = P
-    remaining = dist
+    near = tmin
     for _ in range(SHADOW_STEPS):
-        ts = remaining
+        ts = end
         s = -1
         for k in range(radii.shape[0]):  # the nearest sphere ahead (the first on ties)
-            t = ray_sphere(o, L, (centres[k, 0], centres[k, 1], centres[k, 2]), radii[k], eps, ts)
+            t = ray_sphere(P, L, (centres[k, 0], centres[k, 1], centres[k, 2]), radii[k], near,
+                           ts)
             if t < ts:
                 ts, s = t, k
-        bound = np.nextafter(ts, math.inf) if s >= 0 else remaining  # t < bound: t <= ts
-        if any_hit_stack(lo, hi, first, count, order, tri, o, L, eps, bound, stack):
+        bound = np.nextafter(ts, math.inf) if s >= 0 else end  # t < bound: t <= ts
+        if any_hit_stack(lo, hi, first, count, order, tri, P, L, near, bound, stack):
             return (0.0, 0.0, 0.0)
         if s < 0:
             return light_left
         light_left = _filtered(light_left, materials[sphere_material[s]])
         if light_left == (0.0, 0.0, 0.0):
             return light_left
-        o = (o[0] + ts * L[0], o[1] + ts * L[1], o[2] + ts * L[2])
-        remaining -= ts
+        near = ts
     return (0.0, 0.0, 0.0)
 
 
@@ -291,14 +337,14 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
           stack, visibility, scratch):
     """The colour seen along one primary ray, and what it hit first (t, face id).
 
-    options = (max_depth, specular_model, shadows, fresnel, eps, spread, width0, see_through,
+    options = (max_depth, specular_model, shadows, fresnel, spread, width0, see_through,
     opaque_triangles) — spread and width0 describe the ray cone of a pixel (radians per
     unit distance, world width at the eye), see_through: some texture has alpha (cut-outs
     are possible), opaque_triangles: every triangle's kt is 0; textures = (texels, table, n_levels, has_alpha); stack float64 (STACK,
     STACK_FIELDS), visibility float64 (n_lights, 3) and
     scratch (the BVH stacks) are scratch space.
     """
-    max_depth, specular_model, shadows, fresnel, eps, spread, width0, see_through, \
+    max_depth, specular_model, shadows, fresnel, spread, width0, see_through, \
         opaque_triangles = options
     texels, table, n_levels, _ = textures
     r = g = b = 0.0
@@ -322,17 +368,18 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
             g += w[1] * background[1]
             b += w[2] * background[2]
             continue
-        P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
+        P, magnitude = hit_point(o, d, t, kind, index, b1, b2, geometry)
         ng, n, m = surface(kind, index, b1, b2, P, geometry)
         entering, ng, n = _orient(d, ng, n)
         material = materials[m]
         D = normalize(d)
         V = (-D[0], -D[1], -D[2])
-        outside = _offset(P, ng, eps)  # the side the ray came from
+        delta = OFFSET * magnitude
+        outside = _offset(P, ng, delta)  # the side the ray came from
         for li in range(lights.shape[0]):
             if shadows:
-                s = transmission(outside, lights[li], geometry, materials, textures, eps, scratch,
-                                 see_through, opaque_triangles)
+                s = transmission(outside, lights[li], geometry, materials, textures, 0.0,
+                                 scratch, see_through, opaque_triangles)
                 visibility[li, 0], visibility[li, 1], visibility[li, 2] = s
             else:
                 visibility[li, 0] = visibility[li, 1] = visibility[li, 2] = 1.0
@@ -372,7 +419,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
                     f = schlick(c, n1, n2)
                 kr = (kr[0] + kt[0] * f, kr[1] + kt[1] * f, kr[2] + kt[2] * f)
                 wt = (w[0] * kt[0] * (1.0 - f), w[1] * kt[1] * (1.0 - f), w[2] * kt[2] * (1.0 - f))
-                sp = _push(stack, sp, _offset(P, ng, -eps), T, wt, depth + 1, 0.0, math.inf, cone)
+                sp = _push(stack, sp, _offset(P, ng, -delta), T, wt, depth + 1, 0.0, math.inf, cone)
             else:  # total internal reflection: the internal mirror ray, at full weight
                 sp = _push(stack, sp, outside, mirror, w, depth + 1, 0.0, math.inf, cone)
         if kr[0] > 0.0 or kr[1] > 0.0 or kr[2] > 0.0:
@@ -458,7 +505,7 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
     # gives the pixel's depth and face id; with one, its only ray does.
     rays = n + 1 if samples != 1 else 1
     centre_options = (0, options[1], False, False, options[4], options[5], options[6],
-                      options[7], options[8])
+                      options[7])
     for i in range(width):
         r = g = b = 0.0
         for k in range(rays):  # one call site for trace, which is inlined
