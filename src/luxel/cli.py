@@ -16,6 +16,7 @@ import atexit
 import errno
 import gc
 import os
+import signal
 import sys
 import time
 from pathlib import Path
@@ -68,6 +69,39 @@ def _tune_collector():
         _tune_collector.registered = True
 
 
+class Terminated(BaseException):
+    """Raised in the main thread when SIGTERM or SIGHUP arrives, as KeyboardInterrupt is for
+    SIGINT: it unwinds the program (an atomic write removes its temporary file on the way)
+    and `LuxelGroup.main` exits with 128 + the signal's number."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+#: Signals that end the program as SIGINT does: exit status 128 + number (143, 129).
+TERMINATING = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
+                    if hasattr(signal, name))
+
+
+def _terminate(signum, frame):
+    for other in TERMINATING + (signal.SIGINT,):   # no second signal during the clean-up
+        signal.signal(other, signal.SIG_IGN)
+    raise Terminated(signum)
+
+
+def _handle_signals():
+    """SIGTERM and SIGHUP raise Terminated (only in the main thread, where Python runs
+    signal handlers; an embedding program's own handlers are kept elsewhere)."""
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+    for signum in TERMINATING:
+        if signal.getsignal(signum) in (signal.SIG_DFL, None):
+            signal.signal(signum, _terminate)
+
+
 class LuxelGroup(click.Group):
     """A click group whose errors are one line each (``luxel: error: ...``, exit 2)."""
 
@@ -80,9 +114,18 @@ class LuxelGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:  # the caller handles exceptions itself
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
+        _handle_signals()
         try:
             rv = super().main(args, prog_name or "luxel", complete_var, standalone_mode=False,
                               **extra)
+        except Terminated as exc:
+            name = signal.Signals(exc.signum).name
+            click.echo(f"luxel: stopped by {name}", err=True)
+            sys.exit(128 + exc.signum)
+        except MemoryError as exc:
+            detail = " ".join(str(exc).split())
+            _fail("out of memory" + (f": {detail}" if detail else "")
+                  + " (try a smaller --width/--height)")
         except click.exceptions.NoArgsIsHelpError as exc:  # bare `luxel`: the help, as click does
             exc.show()
             sys.exit(exc.exit_code)
@@ -690,6 +733,14 @@ class _Spinner:
         import threading
         self.lock = threading.Lock()
 
+    def echo(self, line):
+        """A line on stderr, above the spinner when it shows."""
+        with self.lock:
+            if self.status is not None:
+                self.console.print(line, markup=False, highlight=False)
+            else:
+                click.echo(line, err=True)
+
     def update(self, text):
         with self.lock:
             self.text = text
@@ -761,6 +812,22 @@ class _RayProgress:
 SCENE_FILE = click.Path(dir_okay=True, path_type=str)
 
 
+def _ray_materials_hint(drawn, spinner):
+    """A one-line note on stderr when a rasterized scene draws mirrors or glass: the
+    rasterizer ignores kr and kt (SPEC §6), so they show as their local colour only."""
+    names = []
+    for node, _, material in drawn:
+        if (material.reflectivity > 0).any() or (material.transparency > 0).any():
+            label = node.name or node.mesh.name or "a node"
+            if label not in names:
+                names.append(label)
+    if names:
+        shown = ", ".join(names[:3]) + (", ..." if len(names) > 3 else "")
+        spinner.echo(f"luxel: note: {shown} {'is' if len(names) == 1 else 'are'} mirror or "
+                     f"glass (reflectivity or transparency > 0), which the rasterizer does not "
+                     f"show; '--renderer raytrace' does")
+
+
 @main.command(short_help="Render a scene file (YAML or JSON) to an image.")
 @click.argument("scene", type=SCENE_FILE, metavar="SCENE")
 @click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
@@ -824,7 +891,10 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
         spinner.update(f"luxel render: loading {scene}")
         loaded = _load_scene(scene)
         name, camera = pick_camera(loaded, scene, camera_name)
-        triangles = sum(node.mesh.triangle_count for node, _, _ in loaded.nodes())
+        drawn = loaded.nodes()
+        triangles = sum(node.mesh.triangle_count for node, _, _ in drawn)
+        if renderer == "raster":
+            _ray_materials_hint(drawn, spinner)
         what = shading if renderer == "raster" else "ray traced"
         spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {what}"
                        + _first_run_hint(renderer, shading))

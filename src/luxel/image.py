@@ -1,11 +1,28 @@
-"""Frame: what a render returns, and how it becomes a file (SPEC §1, colour)."""
+"""Frame: what a render returns, and how it becomes a file (SPEC §1, colour).
+
+Colour to bytes is a parallel kernel (`encode_linear`, `encode_srgb`): round(255 · clamp(c, 0, 1)) in
+float32, as NumPy computes it, or the sRGB encoding through a table of its 256 steps, so
+a frame never needs per-pixel float64 temporaries. PNG files are written in bands of
+rows (filtered, then compressed with zlib as they come: `write_png`) when they are large,
+so writing a big frame holds one band of bytes, not a copy of the image; smaller images
+and other formats go through Pillow.
+
+Every file is written atomically (`atomic_write`): into a temporary file beside the
+target, named ``.<name>.<pid>.<random>.tmp``, then renamed over it. Temporaries that a
+killed writer left behind are removed at the next write into the same folder
+(`remove_stale_temporaries`).
+"""
 
 import os
+import re
 import tempfile
+import time
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from numba import njit, prange
 from PIL import Image
 
 from .errors import LuxelError
@@ -17,11 +34,206 @@ def linear_to_srgb(c):
     return np.where(c <= 0.0031308, 12.92 * c, 1.055 * np.power(c, 1 / 2.4) - 0.055)
 
 
-def to_uint8(color, srgb=False):
-    """round(255 · clamp(c, 0, 1)), optionally sRGB-encoded first (off by default, SPEC §1)."""
+def reference_uint8(color, srgb=False):
+    """round(255 · clamp(c, 0, 1)), sRGB-encoded first when ``srgb``, in NumPy: the
+    definition the compiled `to_uint8` reproduces byte for byte (on float32 colour)."""
     c = linear_to_srgb(color) if srgb else np.clip(color, 0.0, 1.0)
     return np.rint(c * 255.0).astype(np.uint8)
 
+
+# ------------------------------------------------------------ colour to bytes
+
+#: A float32 is looked up by its bits >> _SHIFT (sign, exponent and top 9 mantissa bits):
+#: 262,144 buckets, each of which holds at most one sRGB step in [0, 1].
+_SHIFT = 14
+_ONE_BITS = 0x3F800000          # the bits of 1.0f
+
+
+def _srgb_codes(bits):
+    """reference_uint8(·, srgb=True) of the float32 values with these bits."""
+    with np.errstate(invalid="ignore"):
+        return reference_uint8(np.asarray(bits, np.uint32).view(np.float32), srgb=True)
+
+
+def _srgb_tables():
+    """(bucket -> the code of its smallest value, uint8 (2^18,); code k -> the smallest
+    float32 whose code is >= k, float32 (257,), NaN past 255 so that no value reaches it),
+    from the NumPy definition itself. The steps are found by bisection over float32 bit
+    patterns in [0, 1] (the encoding is monotonic there); negative values and NaN give 0,
+    values above 1 give 255."""
+    lo = np.zeros(256, np.int64)                     # code(lo) < k <= code(hi)
+    hi = np.full(256, _ONE_BITS, np.int64)
+    while (hi - lo > 1).any():
+        mid = (lo + hi) // 2
+        up = _srgb_codes(mid) >= np.arange(256)
+        hi, lo = np.where(up, mid, hi), np.where(up, lo, mid)
+    steps = np.full(257, np.nan, np.float32)
+    steps[:256] = hi.astype(np.uint32).view(np.float32)
+    steps[0] = 0.0
+    first = np.arange(1 << (32 - _SHIFT), dtype=np.uint32) << _SHIFT
+    buckets = np.zeros(len(first), np.uint8)       # NaN, negative: 0
+    inside = first < _ONE_BITS
+    buckets[inside] = _srgb_codes(first[inside])
+    buckets[(first >= _ONE_BITS) & (first < 0x7F800001)] = 255         # > 1, up to +inf
+    # each bucket in [0, 1) holds at most one step: its last value's code is at most one more
+    last = first[inside] | np.uint32((1 << _SHIFT) - 1)
+    assert (_srgb_codes(last).astype(np.int64) - buckets[inside] <= 1).all()
+    return buckets, steps
+
+
+_TABLES = []
+
+
+def srgb_tables():
+    if not _TABLES:
+        _TABLES.append(_srgb_tables())
+    return _TABLES[0]
+
+
+@njit(cache=True, parallel=True)
+def encode_linear(color, first, out):
+    """out[r] = round(255 · clamp(color[first + r], 0, 1)) in float32 arithmetic, as NumPy
+    computes it (rows of W·C values; NaN gives 0, as NumPy's cast does here). Rounding
+    half to even is (x + 1.5 · 2^23) - 1.5 · 2^23, exact for 0 <= x <= 255 in float32."""
+    for r in prange(out.shape[0]):
+        src, dst = color[first + r], out[r]
+        for i in range(dst.shape[0]):
+            c = src[i]
+            c = c if c > np.float32(0.0) else np.float32(0.0)
+            c = c if c < np.float32(1.0) else np.float32(1.0)
+            x = (c * np.float32(255.0) + np.float32(12582912.0)) - np.float32(12582912.0)
+            dst[i] = np.uint8(np.int32(x))
+
+
+@njit(cache=True, parallel=True)
+def encode_srgb(color, bits, first, out, buckets, steps):
+    """out[r] = the sRGB code of color[first + r]: the code of the value's bucket (its
+    bits >> _SHIFT), one more when the value reaches the next step."""
+    for r in prange(out.shape[0]):
+        src, key, dst = color[first + r], bits[first + r], out[r]
+        for i in range(dst.shape[0]):
+            k = buckets[key[i] >> _SHIFT]
+            dst[i] = k + np.uint8(src[i] >= steps[k + 1])
+
+
+def _compiled_input(color):
+    return (isinstance(color, np.ndarray) and color.dtype == np.float32 and color.ndim == 3
+            and color.flags.c_contiguous)
+
+
+def to_uint8(color, srgb=False, rows=None, out=None):
+    """round(255 · clamp(c, 0, 1)), optionally sRGB-encoded first (off by default, SPEC §1),
+    as uint8 of the same shape: for float32 (H, W, C) colour by the compiled kernel, equal
+    byte for byte to `reference_uint8`. rows=(first, end): only those rows (into ``out``)."""
+    if not _compiled_input(color):
+        c = np.asarray(color)
+        return reference_uint8(c if rows is None else c[rows[0]:rows[1]], srgb)
+    first, end = (0, len(color)) if rows is None else rows
+    if out is None:
+        out = np.empty((end - first,) + color.shape[1:], np.uint8)
+    flat = color.reshape(len(color), -1)
+    rows = out.reshape(len(out), -1)
+    if srgb:
+        encode_srgb(flat, flat.view(np.uint32), first, rows, *srgb_tables())
+    else:
+        encode_linear(flat, first, rows)
+    return out
+
+
+# ------------------------------------------------------------ PNG, in bands
+
+#: Rows per band when writing a PNG: a band's bytes, filtered bytes and zlib input.
+BAND_ROWS = 256
+#: PNGs of at least this many pixels are written in bands (`write_png`); smaller ones by
+#: Pillow, whose copy of the image (4 bytes a pixel) is then at most 32 MB.
+BANDED_PIXELS = 1 << 23
+
+
+@njit(cache=True, inline="always")
+def _paeth(a, b, c):
+    p = a + b - c
+    pa, pb, pc = abs(p - a), abs(p - b), abs(p - c)
+    if pa <= pb and pa <= pc:
+        return a
+    return b if pb <= pc else c
+
+
+@njit(cache=True, inline="always")
+def _filtered(kind, row, up, i, bpp):
+    """Byte i of ``row`` under PNG filter ``kind`` (0 None, 1 Sub, 2 Up, 3 Average,
+    4 Paeth): x minus its prediction from a (left), b (up), c (up-left); ``up`` is the
+    row above."""
+    x = np.int32(row[i])
+    if kind == 0:
+        return x
+    b = np.int32(up[i])
+    if kind == 2:
+        return (x - b) & 255
+    a = np.int32(row[i - bpp]) if i >= bpp else np.int32(0)
+    if kind == 1:
+        return (x - a) & 255
+    if kind == 3:
+        return (x - (a + b) // 2) & 255
+    c = np.int32(up[i - bpp]) if i >= bpp else np.int32(0)
+    return (x - _paeth(a, b, c)) & 255
+
+
+@njit(cache=True, parallel=True)
+def filter_rows(rows, previous, bpp, out):
+    """PNG scanlines out (R, N + 1): a filter byte, then the filtered bytes, for rows (R, N)
+    of bytes; ``previous`` (N,) is the row above the first (zeros at the top), bpp the
+    bytes per pixel. Each row takes the filter whose output has the least sum of
+    |signed byte|, the heuristic libpng and Pillow use."""
+    R, N = rows.shape
+    for r in prange(R):
+        row = rows[r]
+        up = rows[r - 1] if r > 0 else previous
+        best, best_cost = 0, -1
+        for kind in range(5):
+            cost = 0
+            for i in range(N):
+                v = _filtered(kind, row, up, i, bpp)
+                cost += v if v < 128 else 256 - v
+            if best_cost < 0 or cost < best_cost:
+                best, best_cost = kind, cost
+        line = out[r]
+        line[0] = best
+        for i in range(N):
+            line[i + 1] = _filtered(best, row, up, i, bpp)
+
+
+def _chunk(fh, kind, data):
+    fh.write(len(data).to_bytes(4, "big") + kind)
+    fh.write(data)
+    fh.write(zlib.crc32(data, zlib.crc32(kind)).to_bytes(4, "big"))
+
+
+def write_png(fh, height, width, channels, band, level=6):
+    """A PNG (8 bits per channel, RGB or RGBA) to the binary file ``fh``; ``band(first,
+    end)`` gives rows [first, end) as uint8 (end - first, width, channels). Rows are
+    filtered and compressed band by band, so memory holds one band at a time."""
+    if channels not in (3, 4):
+        raise LuxelError(f"PNG: expected 3 (RGB) or 4 (RGBA) channels, got {channels}")
+    fh.write(b"\x89PNG\r\n\x1a\n")
+    colour_type = 2 if channels == 3 else 6
+    _chunk(fh, b"IHDR", width.to_bytes(4, "big") + height.to_bytes(4, "big")
+           + bytes([8, colour_type, 0, 0, 0]))
+    squeeze = zlib.compressobj(level)
+    previous = np.zeros(width * channels, np.uint8)
+    for first in range(0, height, BAND_ROWS):
+        end = min(first + BAND_ROWS, height)
+        rows = np.ascontiguousarray(band(first, end)).reshape(end - first, width * channels)
+        lines = np.empty((end - first, width * channels + 1), np.uint8)
+        filter_rows(rows, previous, channels, lines)
+        previous = rows[-1].copy()
+        data = squeeze.compress(lines)
+        if data:
+            _chunk(fh, b"IDAT", data)
+    _chunk(fh, b"IDAT", squeeze.flush())
+    _chunk(fh, b"IEND", b"")
+
+
+# ------------------------------------------------------------ writing files
 
 def image_format(suffix):
     """Pillow's format name for a file extension (".png" -> "PNG"), or None when no
@@ -41,29 +253,110 @@ def _umask():
     return mask
 
 
-def save_image(pixels, path):
-    """Write a uint8 (H, W, 3) array atomically: a temporary file beside ``path``, then a rename,
-    so a failure never leaves half an image. The format follows the file extension."""
+#: A temporary file of `atomic_write`: .<target name>.<writer's pid>.<8 random>.tmp
+TEMPORARY = re.compile(r"\.(.+)\.([0-9]+)\.[a-z0-9_]{8}\.tmp")
+#: A temporary whose writer is gone and that nobody wrote to for this long is stale...
+STALE_SECONDS = 60
+#: ...and any temporary untouched this long (its pid may have been reused, or be another
+#: machine's on a shared folder).
+ABANDONED_SECONDS = 24 * 3600
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True
+    return True
+
+
+def remove_stale_temporaries(folder, now=None):
+    """Remove the temporaries of `atomic_write` in ``folder`` that a killed writer left:
+    ones whose writer's process is gone and that were not written to for STALE_SECONDS,
+    and any untouched for ABANDONED_SECONDS. A concurrent writer's temporary (its process
+    alive, or written to just now) is left alone. Returns the names removed."""
+    now = time.time() if now is None else now
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = TEMPORARY.fullmatch(entry.name)
+        if m is None or os.getpid() == int(m.group(2)):
+            continue
+        try:
+            if not entry.is_file(follow_symlinks=False):
+                continue
+            age = now - entry.stat(follow_symlinks=False).st_mtime
+            if age >= ABANDONED_SECONDS or (age >= STALE_SECONDS and not _alive(int(m.group(2)))):
+                os.unlink(entry.path)
+                removed.append(entry.name)
+        except OSError:          # gone meanwhile, or not ours to remove
+            continue
+    return removed
+
+
+def atomic_write(target, write):
+    """``write(binary file)`` into a temporary file beside ``target``, then a rename over
+    it, so a failure (or a signal) never leaves half a file; the temporary is removed on
+    any exception. Stale temporaries of earlier, killed writers are removed first."""
+    target = Path(target)
+    folder = target.parent if str(target.parent) else Path(".")
+    remove_stale_temporaries(folder)
+    name = target.name[:100]                 # room for the pid and the random part
+    fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            write(fh)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _check_target(path):
     path = Path(path)
     if not path.suffix:
         raise LuxelError(f"{path}: no file extension, so no image format (use .png, .jpg, ...)")
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise LuxelError(f"{path}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            try:
-                Image.fromarray(pixels).save(fh, format=image_format(path.suffix)
-                                             or path.suffix[1:].upper())
-            except (KeyError, ValueError) as exc:
-                raise LuxelError(f"{path}: cannot write this image format ({exc})") from None
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    return path
+
+
+def _save(path, height, width, channels, band, whole):
+    """Write an image atomically: a large PNG in bands (``band(first, end)``), anything
+    else through Pillow (``whole()``: the uint8 array)."""
+    path = _check_target(path)
+    fmt = image_format(path.suffix) or path.suffix[1:].upper()
+
+    def write(fh):
+        if fmt == "PNG" and height * width >= BANDED_PIXELS:
+            return write_png(fh, height, width, channels, band)
+        try:
+            Image.fromarray(whole()).save(fh, format=fmt)
+        except (KeyError, ValueError) as exc:
+            raise LuxelError(f"{path}: cannot write this image format ({exc})") from None
+
+    atomic_write(path, write)
+
+
+def save_image(pixels, path):
+    """Write a uint8 (H, W, 3) array atomically: a temporary file beside ``path``, then a rename,
+    so a failure never leaves half an image. The format follows the file extension."""
+    pixels = np.asarray(pixels)
+    if pixels.dtype != np.uint8 or pixels.ndim != 3 or pixels.shape[2] not in (3, 4):
+        raise LuxelError(f"save_image: expected uint8 (H, W, 3) or (H, W, 4) pixels, got "
+                         f"{pixels.dtype} {pixels.shape}")
+    h, w, c = pixels.shape
+    _save(path, h, w, c, lambda first, end: pixels[first:end], lambda: pixels)
 
 
 @dataclass
@@ -99,8 +392,11 @@ class Frame:
         return Image.fromarray(self.to_uint8(srgb))
 
     def save(self, path, srgb=False):
-        """Write the colour to ``path`` (format from the extension), atomically."""
-        save_image(self.to_uint8(srgb), path)
+        """Write the colour to ``path`` (format from the extension), atomically; a large PNG
+        is converted and written band by band (no full copy of the image in bytes)."""
+        h, w, c = self.color.shape
+        _save(path, h, w, c, lambda first, end: to_uint8(self.color, srgb, rows=(first, end)),
+              lambda: self.to_uint8(srgb))
 
     def _repr_png_(self):  # pictures in notebooks
         import io

@@ -1,4 +1,6 @@
-"""``lx.render``: one entry point for every renderer, with its arguments checked once."""
+"""``lx.render``: one entry point for every renderer, with its arguments checked once, and
+the frame's memory estimated (`frame_bytes`) against what the process can get
+(`available_memory`) before anything large is allocated."""
 
 import numpy as np
 
@@ -29,6 +31,95 @@ def _size(name, value):
 
 
 RENDERERS = ("raster", "raytrace")
+
+#: Bytes per pixel of a frame: colour float32 x 3, depth float32, face int32, and the
+#: rasterizer's coverage int32 (its fragment buffers); the ray tracer has no coverage.
+PIXEL_BYTES = {"raster": 24, "raytrace": 20}
+#: Bytes per vertex and per triangle of the tables a frame builds from the DrawList
+#: (clip and window coordinates, outcodes, snapped coordinates; set-up boxes, bins).
+VERTEX_BYTES, TRIANGLE_BYTES = 80, 48
+#: Memory a render needs besides its buffers (kernels' scratch, the PNG encoder's bands).
+OVERHEAD_BYTES = 64 << 20
+
+
+def frame_bytes(width, height, renderer="raster", samples=1, vertices=0, triangles=0):
+    """An estimate of the peak memory a render of width x height allocates: its per-pixel
+    buffers (PIXEL_BYTES; the rasterizer's fragment buffers once per sample) plus the
+    per-vertex and per-triangle tables and a fixed overhead."""
+    per_pixel = PIXEL_BYTES[renderer]
+    if renderer == "raster" and samples > 1:
+        per_pixel += 12 * (samples - 1)
+    return (width * height * per_pixel + vertices * VERTEX_BYTES + triangles * TRIANGLE_BYTES
+            + OVERHEAD_BYTES)
+
+
+def _read(path):
+    try:
+        with open(path) as fh:
+            return fh.read()
+    except OSError:
+        return None
+
+
+def _meminfo(key):
+    text = _read("/proc/meminfo") or ""
+    for line in text.splitlines():
+        if line.startswith(key + ":"):
+            return int(line.split()[1]) * 1024
+    return None
+
+
+def _cgroup_room():
+    """memory.max - memory.current of this process's cgroup (v2), or None when unlimited."""
+    for line in (_read("/proc/self/cgroup") or "").splitlines():
+        if line.startswith("0::"):
+            folder = "/sys/fs/cgroup" + line[3:].strip()
+            limit, used = _read(folder + "/memory.max"), _read(folder + "/memory.current")
+            if limit and used and limit.strip() != "max":
+                return int(limit) - int(used)
+    return None
+
+
+def _address_space_used():
+    for line in (_read("/proc/self/status") or "").splitlines():
+        if line.startswith("VmSize:"):
+            return int(line.split()[1]) * 1024
+    return 0
+
+
+def available_memory():
+    """(bytes, where the figure comes from): the least of the system's available memory
+    (MemAvailable in /proc/meminfo), the room under the address-space limit (RLIMIT_AS,
+    ulimit -v) and under the cgroup's memory limit, whichever are set."""
+    found = []
+    available = _meminfo("MemAvailable")
+    if available is not None:
+        found.append((available, "available memory (MemAvailable)"))
+    import resource      # POSIX; imported here, after the tests' monkeypatching
+
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    if soft != resource.RLIM_INFINITY:
+        found.append((soft - _address_space_used(), "the address-space limit (RLIMIT_AS)"))
+    room = _cgroup_room()
+    if room is not None:
+        found.append((room, "the cgroup's memory limit (memory.max)"))
+    if not found:
+        return 1 << 62, "no known limit"
+    return min(found)
+
+
+def _size_text(n):
+    return f"{n / (1 << 30):.1f} GB" if n >= 1 << 30 else f"{max(n, 0) / (1 << 20):.0f} MB"
+
+
+def check_memory(width, height, renderer, samples=1, vertices=0, triangles=0):
+    """LuxelError when the frame's estimated memory exceeds what the process can get."""
+    need = frame_bytes(width, height, renderer, samples, vertices, triangles)
+    have, source = available_memory()
+    if need > have:
+        raise LuxelError(f"render: a {width}x{height} frame needs about {_size_text(need)} of "
+                         f"memory, more than the {_size_text(have)} this process can get "
+                         f"({source}); render it smaller")
 
 
 def _whole(name, value, low, high):
@@ -68,7 +159,10 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
         raise LuxelError(f"render: unknown renderer {renderer!r}; choose one of "
                          + ", ".join(repr(r) for r in RENDERERS))
     import_arraymath_without_scipy()  # before the first kernel loads (see _numba_init)
+    check_memory(width, height, renderer, samples if isinstance(samples, int) else 1)
     draw = scene.flatten()
+    check_memory(width, height, renderer, samples if isinstance(samples, int) else 1,
+                 len(draw.positions), len(draw.faces))
     if renderer == "raytrace":
         from .raytrace.pipeline import render_raytrace
         max_depth = _whole("max_depth", max_depth, 0, 30)

@@ -30,7 +30,9 @@ class Camera:
             raise LuxelError(f"{name}: far ({far!r}) must be greater than near ({near!r})")
         if not self.orthographic:
             self.fovy = _check.number(name, "fovy", fovy, low=0.0, high=math.pi,
-                                      low_open=True, high_open=True)
+                                      low_open=True, high_open=True,
+                                      unit=" radians (math.radians(45) for 45 degrees; scene "
+                                           "files take fovy_degrees)")
         self.view_matrix()  # validates eye/target/up once, with look_at's message
 
     def view_matrix(self):

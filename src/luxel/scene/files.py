@@ -117,7 +117,6 @@ import json
 import math
 import os
 import re
-import tempfile
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Literal, Optional, Union
@@ -131,7 +130,7 @@ from pydantic_core import PydanticCustomError
 from .. import transforms as T
 from ..errors import LuxelError
 from ..geometry import Mesh, primitives
-from ..image import _umask
+from ..image import atomic_write
 from ..shading import textures as tx
 from ..shading.textures import Texture
 from .camera import Camera, OrthographicCamera
@@ -1491,25 +1490,11 @@ def save_scene(scene, path):
         text = "# luxel scene file\n" + yaml.dump(doc, Dumper=_Dumper, sort_keys=False,
                                                   allow_unicode=True, width=100)
     for file, image in writer.images:            # before the scene file that names them
-        _atomic_write(folder / file, lambda fh, image=image: _save_png(fh, image))
-    _atomic_write(target, lambda fh: fh.write(text.encode("utf-8")))
+        atomic_write(folder / file, lambda fh, image=image: _save_png(fh, image))
+    atomic_write(target, lambda fh: fh.write(text.encode("utf-8")))
 
 
 def _save_png(fh, image):
     from PIL import Image
 
     Image.fromarray(image, "RGBA" if image.shape[2] == 4 else "RGB").save(fh, format="PNG")
-
-
-def _atomic_write(target, write):
-    """`write(binary file)` into a temporary file beside `target`, then rename it over."""
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
-        os.chmod(tmp, 0o666 & ~_umask())      # mkstemp makes 0600; give the usual mode
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -1,0 +1,129 @@
+"""Memory: colour to bytes without float64 temporaries (the compiled to_uint8, byte for byte
+NumPy's round(255 · clamp(c)) and sRGB formulas), PNGs written in bands, the estimate of a
+frame's memory checked before rendering, and MemoryError as one CLI line."""
+
+import importlib
+import io
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from PIL import Image
+
+import luxel as lx
+from luxel import cli, image
+
+render_module = importlib.import_module("luxel.render")   # lx.render is the function
+
+
+def edge_values():
+    """Random colours in and around [0, 1], with the special values in the first row."""
+    rng = np.random.default_rng(7)
+    c = (rng.random((37, 53, 3), dtype=np.float32) * 1.4 - 0.2).astype(np.float32)
+    special = [0.0, -0.0, 1.0, 0.5, 3.0, -1.0, np.inf, -np.inf, 1 / 510, 0.0031308,
+               np.nextafter(np.float32(1), np.float32(0)), np.float32(1e-30)]
+    c[0, :len(special), 0] = special
+    return c
+
+
+@pytest.mark.parametrize("srgb", [False, True])
+def test_to_uint8_is_numpys_formula_byte_for_byte(srgb):
+    c = edge_values()
+    assert np.array_equal(lx.Frame(c, None, None).to_uint8(srgb), image.reference_uint8(c, srgb))
+    # a sweep of float32 bit patterns over [0, 1] (every 1021st), and every value within
+    # 2000 ulps of each sRGB step, where a table would most likely be off by one
+    sweep = np.arange(0, 0x3F800001, 1021, dtype=np.uint32).view(np.float32)
+    assert np.array_equal(image.to_uint8(sweep.reshape(1, -1, 1), srgb),
+                          image.reference_uint8(sweep.reshape(1, -1, 1), srgb))
+    if srgb:
+        steps = image.srgb_tables()[1][1:256].view(np.uint32).astype(np.int64)
+        near = (steps[:, None] + np.arange(-2000, 2000)).ravel()
+        near = np.clip(near, 0, 0x3F800000).astype(np.uint32).view(np.float32).reshape(1, -1, 1)
+        assert np.array_equal(image.to_uint8(near, True), image.reference_uint8(near, True))
+
+
+def test_to_uint8_rows_and_other_inputs():
+    c = edge_values()
+    part = image.to_uint8(c, rows=(5, 9))
+    assert np.array_equal(part, image.reference_uint8(c[5:9]))
+    as_doubles = c.astype(np.float64)                       # not the kernel's input: NumPy
+    assert np.array_equal(image.to_uint8(as_doubles), image.reference_uint8(as_doubles))
+
+
+@pytest.mark.parametrize("channels", [3, 4])
+def test_png_written_in_bands_decodes_to_the_pixels(monkeypatch, channels):
+    monkeypatch.setattr(image, "BAND_ROWS", 7)              # many bands, and a short last one
+    rng = np.random.default_rng(3)
+    h, w = 45, 31
+    y, x = np.mgrid[0:h, 0:w]
+    pixels = np.empty((h, w, channels), np.uint8)        # smooth, noisy and flat regions:
+    pixels[..., 0] = (x * 8 + y * 3) % 256                 # every filter gets chosen somewhere
+    pixels[..., 1] = rng.integers(0, 256, (h, w))
+    pixels[..., 2] = np.where(y > 20, 200, x * 5)
+    if channels == 4:
+        pixels[..., 3] = (y * 5) % 256
+    buf = io.BytesIO()
+    image.write_png(buf, h, w, channels, lambda first, end: pixels[first:end])
+    decoded = np.asarray(Image.open(io.BytesIO(buf.getvalue())))
+    assert decoded.shape == pixels.shape and np.array_equal(decoded, pixels)
+
+
+def test_frame_save_in_bands(monkeypatch, tmp_path):
+    monkeypatch.setattr(image, "BANDED_PIXELS", 0)        # band every PNG
+    monkeypatch.setattr(image, "BAND_ROWS", 4)
+    c = edge_values()
+    frame = lx.Frame(c, None, None)
+    frame.save(tmp_path / "a.png", srgb=True)
+    assert np.array_equal(np.asarray(Image.open(tmp_path / "a.png")), frame.to_uint8(True))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.png"]
+
+
+# ------------------------------------------------------------ the estimate
+
+def small_scene():
+    scene = lx.Scene()
+    scene.add(lx.primitives.cube(), lx.Material())
+    return scene
+
+
+def test_frame_bytes_counts_every_per_pixel_buffer():
+    raster = render_module.frame_bytes(100, 50, "raster")
+    assert raster >= 100 * 50 * (12 + 4 + 4 + 4)          # colour, depth, face, coverage
+    traced = render_module.frame_bytes(100, 50, "raytrace", samples=4)
+    assert traced >= 100 * 50 * (12 + 4 + 4)
+    assert render_module.frame_bytes(200, 50, "raster") > raster
+
+
+def test_a_frame_larger_than_the_memory_is_refused(monkeypatch):
+    monkeypatch.setattr(render_module, "available_memory", lambda: (10 << 20, "a test limit"))
+    with pytest.raises(lx.LuxelError) as err:
+        lx.render(small_scene(), lx.Camera(), 4000, 3000)
+    message = str(err.value)
+    assert "4000x3000" in message and "a test limit" in message and "\n" not in message
+
+
+def test_available_memory_reads_the_system(monkeypatch):
+    amount, source = render_module.available_memory()
+    assert amount > 0 and isinstance(source, str)
+    import resource
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    if soft == resource.RLIM_INFINITY:
+        monkeypatch.setattr(resource, "getrlimit", lambda which: (1 << 30, hard)
+                            if which == resource.RLIMIT_AS else (soft, hard))
+        amount, source = render_module.available_memory()
+        assert amount < 1 << 30 and "RLIMIT_AS" in source
+
+
+def test_memory_error_in_the_cli_is_one_line(monkeypatch, tmp_path):
+    (tmp_path / "s.yaml").write_text("meshes: {c: {primitive: cube}}\nnodes: [{mesh: c}]\n")
+
+    def no_memory(*args, **kwargs):
+        raise MemoryError("Unable to allocate 3.00 GiB for an array with shape (16384, 16384, 3)")
+
+    monkeypatch.setattr(render_module, "render", no_memory)
+    result = CliRunner().invoke(cli.main, ["render", str(tmp_path / "s.yaml"), "-o",
+                                           str(tmp_path / "o.png")], catch_exceptions=False)
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("luxel: error: out of memory")
+    assert "Traceback" not in result.output
