@@ -174,8 +174,12 @@ def camera_from(described):
 
 
 def _private_copy(scene):
-    """A deep copy of ``scene`` whose meshes and textures are the original's (read-only)."""
-    memo = {}
+    """A deep copy of ``scene`` whose meshes and textures are the original's (read-only),
+    and so are the geometry ``Scene.flatten`` cached: its arrays are read-only too, and a
+    copy would be writeable, which Numba types differently (every kernel would compile
+    again for the copy)."""
+    memo = {id(cache): cache for cache in (scene._geometry, scene._packed_textures)
+            if cache is not None}
     for node, _, material in scene.root.walk():
         if node.mesh is not None:
             memo[id(node.mesh)] = node.mesh
@@ -342,6 +346,8 @@ class Session:
             return self._term_image(camera, kwargs, term)
 
     def _term_image(self, camera, kwargs, term):
+        if kwargs["renderer"] == "raytrace":  # the terms are those of each pixel centre's ray
+            kwargs = {**kwargs, "samples": 1}
         explanation = lx.explain(self.scene, camera, **kwargs)
         if term in EXPLAIN_TERMS:
             color = getattr(explanation, term)
