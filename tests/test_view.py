@@ -155,6 +155,19 @@ def test_zoom_and_reframe():
     assert cam.near < o.distance - 2.0 and cam.far > o.distance + 2.0  # the bounds fit
 
 
+def test_a_session_edits_its_own_copy_and_shares_the_read_only_geometry():
+    scene = small_scene()
+    draw = scene.flatten()
+    session = S.Session(scene, CAMERA, W, H)
+    mine = session.scene.flatten()
+    # Shared, not copied: a writeable copy would make Numba compile every kernel again.
+    assert mine.positions is draw.positions and not mine.positions.flags.writeable
+    assert session.materials[1][1] is not scene.root.children[1].material
+    assert session.scene.root.children[1].mesh is scene.root.children[1].mesh
+    session.apply(P.parse({"type": "material", "index": 1, "kd": 0.1}))
+    np.testing.assert_array_equal(scene.root.children[1].material.diffuse, (0.8, 0.2, 0.2))
+
+
 # ----------------------------------------------------------------------- the frame loop
 
 class Recorder:
