@@ -181,7 +181,7 @@ class Recorder:
             self.items.append((meta, data))
             self.lock.notify_all()
 
-    def wait(self, predicate, timeout=60):
+    def wait(self, predicate, timeout=300):  # a first frame may compile the kernels
         end = time.monotonic() + timeout
         with self.lock:
             while True:
@@ -356,9 +356,9 @@ def test_a_websocket_without_the_token_or_from_another_origin_is_refused(server,
 def receive(ws, predicate, limit=50):
     """(meta, bytes) of the first message matching predicate(meta), acking frames."""
     for _ in range(limit):
-        message = ws.recv(timeout=60)
+        message = ws.recv(timeout=300)
         meta = json.loads(message)
-        data = ws.recv(timeout=60) if meta["type"] == "frame" else None
+        data = ws.recv(timeout=300) if meta["type"] == "frame" else None
         if meta["type"] == "frame" and not meta["save"]:
             ws.send(json.dumps({"type": "ack", "frame": meta["id"]}))
         if predicate(meta):
