@@ -70,7 +70,7 @@ def wait_frames(driver, n, timeout=120):
 
 
 def orbit(driver, seconds):
-    """Drag across the canvas for `seconds`; (frames drawn, seconds, formats seen)."""
+    """Drag across the canvas for `seconds`; (frames drawn, seconds the drag took)."""
     from selenium.webdriver.common.actions.action_builder import ActionBuilder
     from selenium.webdriver.common.by import By
 
@@ -85,8 +85,7 @@ def orbit(driver, seconds):
         pointer.move_by(direction * STEP_PIXELS, 0)
     pointer.pointer_up()
     start_frames = driver.execute_script("return window.luxelViewer.frames")
-    driver.execute_script("window.luxelViewer.formats = {};"
-                          "window.luxelViewer.t0 = performance.now();")
+    driver.execute_script("window.luxelViewer.t0 = performance.now();")
     actions.perform()
     elapsed_ms, frames = driver.execute_script(
         "return [performance.now() - window.luxelViewer.t0, window.luxelViewer.frames]")

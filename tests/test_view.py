@@ -391,9 +391,10 @@ def test_options_lights_and_materials_change_the_frame_as_lx_render_says(server)
         meta, data = receive(ws, lambda m: is_png_frame(m) and m["options"]["shading"] == "flat")
         assert meta["options"]["specular"] == "blinn" and meta["options"]["cull"] is False
         np.testing.assert_array_equal(decode(data), expected(small_scene(), meta))
+        # Applied in order: a frame that shows light 1 off has the two edits before it.
+        ws.send(json.dumps({"type": "material", "index": 1, "kd": [0.1, 0.7, 0.2], "n": 5}))
         ws.send(json.dumps({"type": "light", "index": 0, "position": [-3, 2, 4]}))
         ws.send(json.dumps({"type": "light", "index": 1, "on": False}))
-        ws.send(json.dumps({"type": "material", "index": 1, "kd": [0.1, 0.7, 0.2], "n": 5}))
         meta, data = receive(ws, lambda m: is_png_frame(m) and m["lights_on"] == [True, False])
         edited = small_scene()
         edited.lights = [lx.PointLight(position=(-3, 2, 4), intensity=6)]

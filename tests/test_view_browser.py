@@ -171,3 +171,47 @@ def test_a_wrong_token_is_refused(server, browser):
         ws.onclose = () => done("refused");
     """)
     assert outcome == "refused"
+
+
+def test_the_anywidget_entry_point_draws_the_frames_its_model_sends(page):
+    """lx.show's front end is viewer.js's default export: given a model as anywidget
+    gives it (on/off/send; custom messages with buffers as DataViews), it says hello,
+    builds the same controls (without page ids), draws the frame and acknowledges it."""
+    frame = lx.render(scene(), CAMERA, W, H, shading="flat")
+    buffer = io.BytesIO()
+    frame.to_image().save(buffer, format="PNG")
+    meta = {"type": "frame", "id": 7, "format": "png", "preview": False, "save": False,
+            "width": W, "height": H, "image_width": W, "image_height": H, "ms": 1.0,
+            "triangles": 146, "camera": S.describe_camera(CAMERA), "lights_on": [True],
+            "options": {"renderer": "raster", "shading": "flat", "specular": "phong",
+                        "cull": True, "term": "combined", "samples": 1, "shadows": True}}
+    state = {"type": "state", "terms": ["combined"], "options": meta["options"],
+             "lights": [], "materials": [], "width": W, "height": H, "triangles": 146,
+             "camera": meta["camera"]}
+    result = page.execute_async_script("""
+        const [png64, meta, state, done] = arguments;
+        (async () => {
+          const viewer = await import("/static/viewer.js");
+          const handlers = {}, sent = [];
+          const model = { on: (name, f) => { handlers[name] = f; }, off() {},
+                          send: (m) => sent.push(m) };
+          const el = document.createElement("div");
+          document.body.append(el);
+          viewer.default.render({ model, el });
+          const bytes = Uint8Array.from(atob(png64), (c) => c.charCodeAt(0));
+          handlers["msg:custom"](state, []);
+          handlers["msg:custom"](meta, [new DataView(bytes.buffer)]);
+          for (let i = 0; i < 200 && el.luxel.frames < 1; i++) {
+            await new Promise((r) => setTimeout(r, 20));
+          }
+          done({ sent, frames: el.luxel.frames, ids: el.querySelectorAll("[id]").length,
+                 shading: el.querySelector("[data-lx=shading]").value,
+                 pixels: el.querySelector("canvas").toDataURL("image/png") });
+        })().catch((e) => done({ error: String(e) }));
+    """, base64.b64encode(buffer.getvalue()).decode(), meta, state)
+    assert "error" not in result, result.get("error")
+    assert result["frames"] == 1 and result["ids"] == 0 and result["shading"] == "flat"
+    assert result["sent"][0] == {"type": "hello"} and {"type": "ack", "frame": 7} in result["sent"]
+    drawn = np.asarray(Image.open(io.BytesIO(base64.b64decode(
+        result["pixels"].split(",", 1)[1]))).convert("RGB"))
+    np.testing.assert_array_equal(drawn, frame.to_uint8())
