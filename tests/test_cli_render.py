@@ -219,7 +219,7 @@ def test_scene_without_camera_or_meshes_is_an_error(tmp_path):
 
 @pytest.mark.parametrize("text, where, words", [
     (BROKEN, ":5:12: nodes[0].mesh:", "unknown mesh 'bal'; did you mean 'ball'?"),
-    ("camera: {eye: [0, 0, 5], target: [0, 0, 0]\n", ":2:1: (document):", "not valid YAML"),
+    ("camera: {eye: [0, 0, 5], target: [0, 0, 0]\n", ":1:9: (document):", "not valid YAML"),
     ("camera: {eye: [0, 0, 5], taget: [0, 0, 0]}\n", ":1:26: camera.taget:",
      "did you mean 'target'?"),
     ("lights:\n  - {type: pointy, position: [0, 0, 0]}\n", ":2:12: lights[0].type:",

@@ -459,7 +459,9 @@ def test_errors_are_located(tmp_path, text, expected):
 @pytest.mark.parametrize("text, where, context", [
     ("nodes:\n  - mesh: a\n   material: b\n", "3:4",
      "(while parsing a block collection, at line 2, column 3)"),
-    ("a: [1, 2\nb: 3\n", "2:2", "(while parsing a flow sequence, at line 1, column 4)"),
+    # issue 19: an unclosed bracket is reported where it opens, not where YAML noticed
+    ("a: [1, 2\nb: 3\n", "1:4", "is never closed (did not find expected ',' or ']' at line 2, "
+                                "column 2)"),
     ("nodes:\n\t- a\n", "2:1", ""),
 ])
 def test_yaml_syntax_errors(tmp_path, text, where, context):

@@ -117,6 +117,7 @@ import json
 import math
 import os
 import re
+import stat
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Literal, Optional, Union
@@ -141,6 +142,9 @@ from .scene import Node, Scene
 __all__ = ["load_scene", "save_scene"]
 
 _MAX_VALUES = 20_000_000        # values after alias expansion (a "billion laughs" guard)
+MAX_NESTING = 200               # levels of lists and mappings in a document
+_MAX_FLOW_DEPTH, _MAX_INDENT, _MAX_COMPACT = 200, 2000, 200   # checked before parsing
+_MAX_MESSAGE = 300              # characters of an error's "what" part
 _TAG = "\x00"                   # prefix of union tags in pydantic's error locations
 
 
@@ -184,16 +188,17 @@ _MERGE = "tag:yaml.org,2002:merge"
 
 
 def _path_str(path):
-    """('nodes', 2, 'transforms', 0) -> 'nodes[2].transforms[0]'."""
+    """('nodes', 2, 'transforms', 0) -> 'nodes[2].transforms[0]' (long keys and long
+    paths shortened in the middle)."""
     out = ""
     for p in path:
         if isinstance(p, int):
             out += f"[{p}]"
-        elif re.fullmatch(r"[A-Za-z_][\w-]*", p):
+        elif re.fullmatch(r"[A-Za-z_][\w-]{0,39}", p):
             out += f".{p}" if out else p
         else:
-            out += f"[{json.dumps(p, ensure_ascii=False)}]"
-    return out or "(document)"
+            out += f"[{_shorten(json.dumps(p, ensure_ascii=False), 42)}]"
+    return _shorten(out, 120) if out else "(document)"
 
 
 def _got(v):
@@ -225,16 +230,32 @@ def _suggest(word, choices, listed=True):
     return ""
 
 
+class _Place:
+    """A 0-based line and column in the file's own text (a YAML mark mapped back through
+    the arrays `_Arrays` cut out before parsing)."""
+
+    def __init__(self, line, column):
+        self.line, self.column = line, column
+
+
 class _Document:
     """A composed YAML node tree with its file name: finds the line and column of any
-    path in the document and makes the one-line errors."""
+    path in the document and makes the one-line errors. ``arrays``: the `_Arrays` the
+    tree was parsed with (its marks are in the shortened text), or None."""
 
-    def __init__(self, label, root):
+    def __init__(self, label, root, arrays=None):
         self.label = label
         self.root = root
+        self.arrays = arrays
+
+    def place(self, mark):
+        """The mark's line and column in the file itself."""
+        if self.arrays is None or isinstance(mark, _Place):
+            return mark
+        return self.arrays.place(self.arrays.original(mark.index))
 
     def locate(self, path, key=False):
-        """(mark, depth): the mark of the node at `path` (of its key, with key=True);
+        """(place, depth): where the node at `path` starts (its key, with key=True);
         depth < len(path) when the document stops short of the full path."""
         node = self.root
         for depth, p in enumerate(path):
@@ -247,23 +268,250 @@ class _Document:
             elif (isinstance(node, yaml.SequenceNode) and isinstance(p, int)
                   and 0 <= p < len(node.value)):
                 found = None, node.value[p]
+            elif self.arrays is not None and self.arrays.holds(node):
+                index, inner = self.arrays.element(node.value, path[depth:])
+                return self.arrays.place(index), depth + inner
             if found is None:
-                return node.start_mark, depth
+                return self.place(node.start_mark), depth
             if key and depth == len(path) - 1 and found[0] is not None:
-                return found[0].start_mark, len(path)
+                return self.place(found[0].start_mark), len(path)
             node = found[1]
-        return node.start_mark, len(path)
+        return self.place(node.start_mark), len(path)
 
     def has(self, path):
         return self.locate(path)[1] == len(path)
 
     def at_mark(self, mark, path, message):
+        mark = self.place(mark)
         return LuxelError(f"{self.label}:{mark.line + 1}:{mark.column + 1}: "
-                          f"{_path_str(path)}: {message}")
+                          f"{_path_str(path)}: {_shorten(message, _MAX_MESSAGE)}")
 
     def error(self, path, message, key=False):
         mark, depth = self.locate(tuple(path), key)
         return self.at_mark(mark, tuple(path)[:depth], message)
+
+
+class _Fallback(Exception):
+    """A cut-out array turned out not to be a plain YAML value (in a quoted or block
+    scalar, a key...): the file is parsed again as it is."""
+
+
+class _Numbers:
+    """A cut-out array, parsed when it is needed (`_prepare`): into numpy for the fields
+    that take arrays, or into the Python lists YAML would have made."""
+
+    def __init__(self, arrays, placeholder):
+        self.arrays, self.placeholder = arrays, placeholder
+
+    def tolist(self):
+        return self.arrays.parse(self.placeholder)
+
+
+class _Arrays:
+    """Large arrays of numbers, cut out of the text before YAML parses it: libyaml makes
+    a Python node with two marks per number (about 10 µs each), so a 7 MB inline mesh took
+    over 10 s to parse. Each array is read by ``json`` instead (its numbers are JSON
+    numbers, which YAML reads as the same ints and floats) and replaced by one plain
+    scalar, a placeholder; marks in the shortened text map back to the file's own lines
+    and columns, and a path into an array to the element's own position.
+
+    Two spellings are cut out: a flow sequence ``[[0, 1, 2], ...]`` of at least
+    MIN_CHARS characters (JSON's, or YAML's flow style, over any number of lines), and a
+    block sequence of at least MIN_ROWS rows ``- [0, 1, 2]`` under a ``key:`` line (what
+    `save_scene` writes). Anything else, or any doubt, is left to YAML."""
+
+    MIN_CHARS = 2048
+    MIN_ROWS = 64
+    _START = re.compile(r"\[[\s\[]*-?[0-9]")
+    _NUMERIC = re.compile(r"[-+0-9.eE,\s\[\]]*")
+    _ROWS = re.compile(
+        r"^(?P<key>[ ]*(?:-[ ]+)*)[A-Za-z_][\w-]*:[ \t]*\n"
+        r"(?P<rows>(?P<indent>[ ]*)-[ ]+\[[-+0-9.eE, \t\[\]]*\][ \t]*(?:\n|\Z)"
+        r"(?:(?P=indent)-[ ]+\[[-+0-9.eE, \t\[\]]*\][ \t]*(?:\n|\Z))*)", re.M)
+    _NEXT = re.compile(r"(?:[ \t]*(?:#[^\n]*)?\n)*([ ]*)(\S?)")
+
+    def __init__(self, text):
+        self.text = text
+        self.prefix = "__luxel_array_"
+        while self.prefix in text:
+            self.prefix += "_"
+        self.values = {}      # placeholder -> (value, number count)
+        self.spans = []       # (new start, new end, old start, old end, placeholder, rows)
+        self.nodes = set()    # ids of placeholder nodes met while converting
+        self.new_starts = []
+        self._lines = None
+
+    # --- cutting
+    def _flow(self):
+        """(old start, old end, None) of each long, balanced flow array of numbers (whether
+        they are all JSON numbers, which YAML reads as the same values, is up to `parse`)."""
+        text, pos = self.text, 0
+        while True:
+            m = self._START.search(text, pos)
+            if m is None:
+                return
+            start = m.start()
+            end = self._NUMERIC.match(text, start).end()
+            pos = end
+            while end > start and text[end - 1] != "]":
+                end -= 1
+            if end - start < self.MIN_CHARS:
+                continue
+            # the run's first bracket must close at its end (else: part of a larger array)
+            depth = text.count("[", start, end) - text.count("]", start, end)
+            if depth != 0:
+                continue
+            yield start, end, None
+
+    def _block(self):
+        """(old start, old end, (row starts, key column, row ends)) of each long block
+        sequence of rows of numbers."""
+        text = self.text
+        if not re.search(r"^[ ]*-[ ]+\[", text, re.M):
+            return
+        for m in self._ROWS.finditer(text):
+            rows = m.group("rows")
+            key_column = len(m.group("key"))
+            indent = len(m.group("indent"))
+            if rows.count("\n") + 1 < self.MIN_ROWS or indent < key_column:
+                continue
+            after = self._NEXT.match(text, m.end("rows"))
+            next_indent, next_char = len(after.group(1)), after.group(2)
+            if next_char and (next_indent > key_column
+                              or (next_indent == indent and next_char == "-")):
+                continue                       # the sequence goes on, or YAML would object
+            start, end = m.start("rows"), m.start("rows") + len(rows.rstrip("\n"))
+            starts, ends, at = [], [], start
+            for line in rows.rstrip("\n").split("\n"):
+                starts.append(at + line.index("["))
+                ends.append(at + len(line))
+                at += len(line) + 1
+            yield start, end, (starts, key_column, ends)
+
+    def parse(self, placeholder):
+        """The Python lists an array stands for (JSON's numbers are YAML's ints and floats);
+        _Fallback when the text is not JSON after all."""
+        _, _, start, end, _, rows = next(s for s in self.spans if s[4] == placeholder)
+        if rows is None:
+            part = self.text[start:end]
+        else:
+            part = "[" + ",".join(self.text[a:b] for a, b in zip(rows[0], rows[2])) + "]"
+        try:
+            return json.loads(part)
+        except (ValueError, RecursionError):
+            raise _Fallback() from None
+
+    def cut(self):
+        """The text with the arrays replaced by placeholders (the text itself when there
+        are none)."""
+        found = sorted(list(self._flow()) + list(self._block()), key=lambda f: f[0])
+        pieces, at, new_at = [], 0, 0
+        for start, end, rows in found:
+            if start < at:
+                continue                             # inside an array already cut
+            placeholder = f"{self.prefix}{len(self.values)}"
+            if rows is not None:                     # the block's own line, indented
+                replacement = " " * (rows[1] + 1) + placeholder
+            else:
+                replacement = placeholder
+            pieces.append(self.text[at:start])
+            new_at += start - at
+            self.spans.append((new_at, new_at + len(replacement), start, end, placeholder,
+                               rows))
+            self.new_starts.append(new_at)
+            pieces.append(replacement)
+            new_at += len(replacement)
+            at = end
+            flat = self.text.count(",", start, end) + 1
+            self.values[placeholder] = (_Numbers(self, placeholder), flat)
+        pieces.append(self.text[at:])
+        return "".join(pieces) if self.spans else self.text
+
+    # --- reading
+    def scalar(self, node):
+        """The array a placeholder node stands for (and its number count), or None for an
+        ordinary scalar; _Fallback when a placeholder is used in a way YAML would not
+        read as that array."""
+        value = node.value
+        if not value.startswith(self.prefix[:14]) or self.prefix not in value:
+            return None
+        entry = self.values.get(value)
+        if entry is None or node.style not in (None, "") or node.tag != "tag:yaml.org,2002:str":
+            raise _Fallback()
+        self.nodes.add(id(node))
+        return entry
+
+    def check_string(self, value):
+        if isinstance(value, str) and self.prefix in value:
+            raise _Fallback()
+
+    def holds(self, node):
+        return isinstance(node, yaml.ScalarNode) and node.value in self.values
+
+    # --- positions
+    def original(self, index):
+        """The index in the file's text of index ``index`` in the shortened text."""
+        import bisect
+
+        i = bisect.bisect_right(self.new_starts, index) - 1
+        if i < 0:
+            return index
+        new_start, new_end, old_start, old_end, _, rows = self.spans[i]
+        if index < new_end:
+            return old_start if rows is None else rows[0][0]
+        return old_end + (index - new_end)
+
+    def place(self, index):
+        import bisect
+
+        if self._lines is None:
+            self._lines = [m.end() for m in re.finditer("\n", self.text)]
+        line = bisect.bisect_right(self._lines, index)
+        return _Place(line, index - (self._lines[line - 1] if line else 0))
+
+    _BRACKETS = re.compile(r"[\[\],]")
+
+    def _item(self, start, end, p):
+        """Where item p of the flow sequence at ``start`` begins, or None."""
+        i = start + 1
+        if p > 0:
+            level, count, i = 0, 0, None
+            for m in self._BRACKETS.finditer(self.text, start, end):
+                c = m.group()
+                if c == "[":
+                    level += 1
+                elif c == "]":
+                    level -= 1
+                    if level == 0:
+                        return None
+                elif level == 1:
+                    count += 1
+                    if count == p:
+                        i = m.end()
+                        break
+            if i is None:
+                return None
+        while i < end and self.text[i].isspace():
+            i += 1
+        return None if i >= end or self.text[i] == "]" else i
+
+    def element(self, placeholder, path):
+        """(index in the file, how many entries of ``path`` it follows) of an element of
+        the array a placeholder stands for."""
+        _, _, start, end, _, rows = next(s for s in self.spans if s[4] == placeholder)
+        depth = 0
+        if rows is not None:
+            if not path or not isinstance(path[0], int) or not 0 <= path[0] < len(rows[0]):
+                return rows[0][0], 0
+            start, depth = rows[0][path[0]], 1
+        for p in path[depth:]:
+            if not isinstance(p, int) or p < 0 or self.text[start] != "[":
+                break
+            i = self._item(start, end, p)
+            if i is None:
+                break
+            start, depth = i, depth + 1
+        return start, depth
 
 
 def _line_col(text, index):
@@ -272,10 +520,54 @@ def _line_col(text, index):
     return line, index - (text.rfind("\n", 0, index) + 1) + 1
 
 
-def _read_text(label):
-    """The scene file's text, or LuxelError (missing, unreadable, not UTF-8)."""
+#: The largest scene file read, in bytes (a 64 MB file of inline arrays loads in ~20 s);
+#: the environment variable LUXEL_MAX_SCENE_BYTES or load_scene(max_bytes=) sets another.
+MAX_SCENE_BYTES = 64 << 20
+
+
+def max_scene_bytes():
+    """MAX_SCENE_BYTES, or LUXEL_MAX_SCENE_BYTES when that is set (a whole number)."""
+    value = os.environ.get("LUXEL_MAX_SCENE_BYTES")
+    if value is None:
+        return MAX_SCENE_BYTES
     try:
-        data = Path(label).read_bytes()
+        limit = int(value)
+    except ValueError:
+        limit = -1
+    if limit < 1:
+        raise LuxelError(f"LUXEL_MAX_SCENE_BYTES must be a whole number of bytes >= 1, got "
+                         f"{_got(value)}")
+    return limit
+
+
+def _shorten(text, limit=160):
+    """``text`` on one line and at most ``limit`` characters (cut in the middle)."""
+    text = str(text)
+    if any(c in text for c in "\n\r\x0b\x0c\x1c\x1d\x1e\x85\u2028\u2029"):
+        text = " ".join(text.split())
+    if len(text) <= limit:
+        return text
+    half = (limit - 5) // 2
+    return f"{text[:half]} ... {text[-half:]}"
+
+
+def _read_text(file, max_bytes=None):
+    """The scene file's text, or LuxelError (missing, unreadable, not a regular file, larger
+    than the limit, not UTF-8)."""
+    label = _shorten(file)
+    limit = max_scene_bytes() if max_bytes is None else max_bytes
+    try:
+        info = os.stat(file)
+        if stat.S_ISDIR(info.st_mode):
+            raise IsADirectoryError()
+        if not stat.S_ISREG(info.st_mode):
+            raise LuxelError(f"{label}: not a regular file (a FIFO, device or "
+                             f"socket), so not a scene file")
+        if info.st_size > limit:
+            raise LuxelError(f"{label}: the file is {info.st_size:,} bytes, more than the "
+                             f"limit of {limit:,} for a scene file (set LUXEL_MAX_SCENE_BYTES "
+                             f"to allow more)")
+        data = Path(file).read_bytes()
     except FileNotFoundError:
         raise LuxelError(f"{label}: no such scene file") from None
     except IsADirectoryError:
@@ -295,6 +587,63 @@ def _read_text(label):
                          f"(byte 0x{data[start]:02x})") from None
 
 
+#: Parser contexts with an opening token that must be closed: when YAML finds the file
+#: going wrong on a later line, the fault is the opener that was never closed.
+_OPENERS = ("while parsing a flow", "while scanning a quoted scalar",
+            "while scanning a double-quoted scalar", "while scanning a single-quoted scalar")
+
+
+def _check_nesting(label, text):
+    """Refuse, before parsing, text that could nest deeper than libyaml's recursive
+    composer can go (it crashes the process at some 30,000 levels): more than
+    _MAX_FLOW_DEPTH open brackets, lines indented over _MAX_INDENT columns or over
+    _MAX_COMPACT '- ' or '? ' entries on one line. (MAX_NESTING, the limit for any
+    document, is checked exactly while converting.)"""
+    def fail(index, what):
+        line, col = _line_col(text, index)
+        raise LuxelError(f"{label}:{line}:{col}: (document): {what}")
+
+    if text.count("[") + text.count("{") > _MAX_FLOW_DEPTH:
+        codes = np.frombuffer(text.encode("utf-32-le"), dtype=np.uint32)
+        step = (np.isin(codes, (ord("["), ord("{"))).astype(np.int32)
+                - np.isin(codes, (ord("]"), ord("}"))))
+        depth = np.cumsum(step)
+        if len(depth) and depth.max() > _MAX_FLOW_DEPTH:
+            fail(int(np.argmax(depth > _MAX_FLOW_DEPTH)),
+                 f"brackets are nested more than {_MAX_FLOW_DEPTH} levels deep")
+    m = re.search(r"^[ ]{%d}" % (_MAX_INDENT + 1), text, re.M)
+    if m:
+        fail(m.start(), f"a line is indented more than {_MAX_INDENT} columns")
+    m = re.search(r"(?:[-?][ \t]+){%d}" % (_MAX_COMPACT + 1), text)
+    if m:
+        fail(m.start(), f"more than {_MAX_COMPACT} nested '-' or '?' entries on one line")
+
+
+def _syntax_error(label, e):
+    """A located LuxelError for a YAML syntax error: at the offending token, which for a
+    bracket or quote never closed is where it opens, not where YAML noticed."""
+    problem, context = e.problem_mark, e.context_mark
+    what = " ".join(str(e.problem or e.context or "syntax error").split())
+    what = what[4:] if what.startswith("but ") else what
+    ctx = " ".join((e.context or "").split())
+    if (problem is not None and context is not None and e.problem
+            and ctx.startswith(_OPENERS) and problem.line > context.line):
+        thing = ctx.split(" ", 2)[2]                          # 'a flow sequence', ...
+        thing = "this " + thing.split(" ", 1)[1] if thing.startswith("a ") else thing
+        where = f"line {problem.line + 1}, column {problem.column + 1}"
+        if what.startswith("found unexpected end of stream"):
+            what = "found the end of the file"
+            where = ""
+        detail = f"{what} at {where}" if where else what
+        return LuxelError(f"{label}:{context.line + 1}:{context.column + 1}: (document): not "
+                          f"valid YAML: {thing} is never closed ({detail})")
+    mark = problem or context
+    if e.context and e.problem and context is not None and context is not mark:
+        what += f" ({ctx}, at line {context.line + 1}, column {context.column + 1})"
+    line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
+    return LuxelError(f"{label}:{line}:{col}: (document): not valid YAML: {what}")
+
+
 def _compose(label, text):
     """The YAML node tree (None for an empty document), or a located LuxelError."""
     if text.lstrip()[:1] in ("{", "["):
@@ -304,14 +653,7 @@ def _compose(label, text):
     try:
         return yaml.compose(text, Loader=_Loader)
     except yaml.MarkedYAMLError as e:
-        mark = e.problem_mark or e.context_mark
-        what = " ".join(str(e.problem or e.context or "syntax error").split())
-        what = what[4:] if what.startswith("but ") else what
-        if e.context and e.problem and e.context_mark is not None and e.context_mark is not mark:
-            what += (f" ({' '.join(e.context.split())}, at line {e.context_mark.line + 1},"
-                     f" column {e.context_mark.column + 1})")
-        line, col = (mark.line + 1, mark.column + 1) if mark is not None else (1, 1)
-        raise LuxelError(f"{label}:{line}:{col}: (document): not valid YAML: {what}") from None
+        raise _syntax_error(label, e) from None
     except yaml.reader.ReaderError as e:
         line, col = _line_col(text, e.position)
         c = e.character if isinstance(e.character, int) else ord(str(e.character)[:1] or "?")
@@ -338,15 +680,26 @@ class _Python:
 
     def convert(self, node, path=()):
         if isinstance(node, yaml.ScalarNode):
+            arrays = self.doc.arrays
+            if arrays is not None:
+                entry = arrays.scalar(node)
+                if entry is not None:                 # an array cut out before parsing
+                    self.sizes[id(node)] = entry[1]
+                    return entry[0]
             try:
                 value = self.loader.construct_object(node, deep=True)
             except yaml.constructor.ConstructorError:
                 raise self._tag_error(node, path) from None
+            if arrays is not None:
+                arrays.check_string(value)
             self.sizes[id(node)] = 1
             return value
         key = id(node)
         if key in self.memo:
             return self.memo[key]
+        if len(path) >= MAX_NESTING:
+            raise self.doc.at_mark(node.start_mark, path, f"lists and mappings are nested "
+                                   f"more than {MAX_NESTING} levels deep")
         if key in self.active:
             raise self.doc.at_mark(node.start_mark, path,
                                    "recursive YAML alias (an anchor used inside itself)")
@@ -370,7 +723,7 @@ class _Python:
                 if name in seen:
                     raise self.doc.at_mark(k.start_mark, path + (name,),
                                            f"duplicate key {name!r} (first given at line "
-                                           f"{seen[name].line + 1})")
+                                           f"{self.doc.place(seen[name]).line + 1})")
                 seen[name] = k.start_mark
             try:
                 self.loader.flatten_mapping(node)           # '<<' merge keys
@@ -390,6 +743,8 @@ class _Python:
         return value
 
     def _key(self, k, path):
+        if self.doc.arrays is not None and self.doc.arrays.holds(k):
+            raise _Fallback()                          # a cut-out array as a key
         if not isinstance(k, yaml.ScalarNode):
             raise self.doc.at_mark(k.start_mark, path, "mapping keys must be plain names, "
                                    "got a list or mapping")
@@ -679,7 +1034,9 @@ class _FileMesh(_Spec):
     file: Annotated[str, Strict(), Field(min_length=1)]
 
 
-_Face = _seq(3, Annotated[int, Strict(), Field(ge=0)], what="vertex indices")
+MAX_VERTEX_INDEX = 2**31 - 1       # an inline face's vertex index (the kernels' int32)
+_Face = _seq(3, Annotated[int, Strict(), Field(ge=0, le=MAX_VERTEX_INDEX)],
+             what="vertex indices")
 
 
 class _InlineMesh(_Spec):
@@ -886,6 +1243,90 @@ def _describe(err):
     return loc, " ".join(str(err["msg"]).split()), False
 
 
+#: Inline mesh fields that a long array is validated for as a whole, with numpy:
+#: field -> (columns, integers). Entries are then as the schema's (pydantic) rules say.
+_ARRAY_FIELDS = {"positions": (3, False), "normals": (3, False), "uvs": (2, False),
+                 "faces": (3, True)}
+
+
+def _as_array(values, columns, integers):
+    """``values`` (lists of numbers) as an (n, columns) array when every entry is valid
+    (finite numbers; for faces, integers in [0, MAX_VERTEX_INDEX]), else None."""
+    try:
+        a = np.array(values)
+    except (ValueError, TypeError, OverflowError):
+        return None
+    if a.ndim != 2 or a.shape[1] != columns:
+        return None
+    if integers:
+        if a.dtype.kind != "i" or (a < 0).any() or (a > MAX_VERTEX_INDEX).any():
+            return None
+        return a.astype(np.int64)
+    if a.dtype.kind not in "if" or not np.isfinite(a).all():
+        return None
+    return a.astype(np.float64)
+
+
+def _prepare(doc, data):
+    """(data for the schema, {(mesh name, field): array}): the document's top level with
+    every cut-out array (`_Numbers`) parsed. Long inline mesh arrays whose entries are all
+    valid are checked with numpy and given to the schema as empty lists (pydantic's
+    validation, element by element, took seconds for a 7 MB mesh); any other array
+    becomes the Python lists YAML would have made. A top-level key the schema does not
+    know is refused at the key, so its value is not parsed at all."""
+    if data is None:
+        raise LuxelError(f"{doc.label}:1:1: (document): the file is empty (expected a mapping "
+                         f"with keys such as camera, lights, materials, meshes, nodes)")
+    if not isinstance(data, dict):
+        raise doc.error((), f"expected a mapping at the top level (camera, lights, materials, "
+                            f"meshes, nodes), got {_got(_plain_lists(data))}")
+    fast = {}
+    if doc.arrays is None:
+        return data, fast
+    data = {k: (None if k not in _SceneSpec.model_fields else v) for k, v in data.items()}
+    meshes = data.get("meshes")
+    if isinstance(meshes, dict):
+        meshes = data["meshes"] = dict(meshes)
+        for name, entry in meshes.items():
+            if not isinstance(entry, dict) or "positions" not in entry:
+                continue
+            entry = meshes[name] = dict(entry)
+            for field, (columns, integers) in _ARRAY_FIELDS.items():
+                if isinstance(entry.get(field), _Numbers):
+                    values = entry[field].tolist()
+                    array = _as_array(values, columns, integers)
+                    if array is None:
+                        entry[field] = values
+                    else:
+                        entry[field], fast[(name, field)] = [], array
+    return _plain_lists(data), fast
+
+
+def _plain_lists(value):
+    """``value`` with every `_Numbers` in it parsed into lists (a walk with a stack: the
+    document may nest MAX_NESTING levels)."""
+    if isinstance(value, _Numbers):
+        return value.tolist()
+    if not isinstance(value, (dict, list)):
+        return value
+    top = [value]
+    stack = [(value, None, None)]
+    done = {}
+    while stack:
+        item, parent, key = stack.pop()
+        if isinstance(item, _Numbers):
+            parent[key] = item.tolist()
+            continue
+        if id(item) in done:
+            continue
+        done[id(item)] = True
+        pairs = item.items() if isinstance(item, dict) else enumerate(item)
+        for k, v in list(pairs):
+            if isinstance(v, (dict, list, _Numbers)):
+                stack.append((v, item, k))
+    return top[0]
+
+
 def _validate(doc, data):
     """The document as a _SceneSpec, or the first error in document order."""
     try:
@@ -990,13 +1431,22 @@ class _Reader:
         its errors located at ``path.file``."""
         file = Path(name)
         full = file if file.is_absolute() else self.folder / file
-        if not full.exists():
-            raise self.doc.error(path + ("file",), f"no such file {name!r}")
+        shown = _got(name)
+        try:
+            exists = full.exists()
+        except OSError as e:                        # a name too long for the system, ...
+            raise self.doc.error(path + ("file",), f"cannot read {shown}: "
+                                 f"{e.strerror or type(e).__name__}") from None
+        if not exists:
+            raise self.doc.error(path + ("file",), f"no such file {shown}")
         try:
             return loader(full)
         except LuxelError as e:
             message = str(e).removeprefix(f"{full}: ")
-            raise self.doc.error(path + ("file",), f"cannot load {name!r}: {message}") from None
+            raise self.doc.error(path + ("file",), f"cannot load {shown}: {message}") from None
+        except OSError as e:                        # a name too long for the system, ...
+            raise self.doc.error(path + ("file",), f"cannot read {shown}: "
+                                 f"{e.strerror or type(e).__name__}") from None
 
     def mesh(self, name, spec, path):
         if isinstance(spec, _FileMesh):
@@ -1123,28 +1573,43 @@ class _Reader:
         return node
 
 
-def load_scene(path, scene_type=None):
+def load_scene(path, scene_type=None, max_bytes=None):
     """Read the scene file at `path` (YAML or JSON, see the module docstring) into a
-    Scene; any problem raises LuxelError with ``file:line:column: path: what``."""
+    Scene; any problem raises LuxelError with ``file:line:column: path: what``. A file
+    larger than ``max_bytes`` (default `max_scene_bytes()`: MAX_SCENE_BYTES, or the
+    LUXEL_MAX_SCENE_BYTES environment variable) is refused before it is read."""
     scene_type = Scene if scene_type is None else scene_type
     try:
         label = os.fspath(path)
     except TypeError:
         raise LuxelError(f"Scene.from_file: path must be a str or os.PathLike, "
                          f"got {type(path).__name__}") from None
-    label = os.fsdecode(label)
-    text = _read_text(label)
-    root = _compose(label, text)
-    doc = _Document(label, root)
-    if root is None:
-        raise LuxelError(f"{label}:1:1: (document): the file is empty (expected a mapping with "
-                         f"keys such as camera, lights, materials, meshes, nodes)")
-    data = _Python(doc).convert(root)
-    if not isinstance(data, dict):
-        raise doc.error((), f"expected a mapping at the top level (camera, lights, materials, "
-                            f"meshes, nodes), got {_got(data)}")
+    file = os.fsdecode(label)
+    label = _shorten(file)                          # as messages name the file
+    text = _read_text(file, max_bytes)
+    if text.lstrip()[:1] in ("{", "["):
+        text = text.replace("\t", " ")           # JSON's tabs: as _compose does
+    arrays = _Arrays(text)
+    short = arrays.cut()
+    try:
+        if short is text:
+            raise _Fallback()
+        try:
+            _check_nesting(label, short)
+        except LuxelError:
+            raise _Fallback() from None             # to locate it in the file's own text
+        root = yaml.compose(short, Loader=_Loader)
+        doc = _Document(label, root, arrays)
+        data, fast = _prepare(doc, None if root is None else _Python(doc).convert(root))
+    except (_Fallback, yaml.YAMLError):        # parse the file as it is, errors and all
+        _check_nesting(label, text)
+        root = _compose(label, text)
+        doc = _Document(label, root)
+        data, fast = _prepare(doc, None if root is None else _Python(doc).convert(root))
     spec = _validate(doc, data)
-    return _Reader(doc, spec, Path(os.path.abspath(label)).parent).scene(scene_type)
+    for (name, field), array in fast.items():
+        setattr(spec.meshes[name], field, array)
+    return _Reader(doc, spec, Path(os.path.abspath(file)).parent).scene(scene_type)
 
 
 # ================================================================ writing
