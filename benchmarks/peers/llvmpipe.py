@@ -94,7 +94,10 @@ class Phong:
     """One mesh (world space), one point light and one material, uploaded once;
     ``frame`` renders and reads back one image."""
 
-    def __init__(self, mesh, light, material, ambient, background=(0.0, 0.0, 0.0)):
+    def __init__(self, mesh, light, material, ambient, background=(0.0, 0.0, 0.0), samples=0):
+        """samples > 1: draw into a multisampled framebuffer of that many samples, resolved
+        into a single-sampled one by glBlitFramebuffer (ctx.copy_framebuffer) before the
+        read-back; llvmpipe offers 4."""
         import moderngl
         self.ctx = ctx = _context()
         self.prog = ctx.program(vertex_shader=VERTEX, fragment_shader=FRAGMENT)
@@ -110,7 +113,8 @@ class Phong:
         self.vao = ctx.vertex_array(self.prog, [(vbo, "3f 3f", "in_position", "in_normal")],
                                     index_buffer=ibo, index_element_size=4)
         self.background = tuple(float(c) for c in background)
-        self.fbo, self.size = None, None
+        self.fbo, self.resolved, self.size = None, None, None
+        self.samples = samples if samples > 1 else 0  # 1: a plain single-sampled framebuffer
         ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
@@ -118,11 +122,14 @@ class Phong:
 
     def _framebuffer(self, width, height):
         if self.size != (width, height):
-            if self.fbo is not None:
-                self.fbo.release()
-            self.fbo = self.ctx.framebuffer(
-                color_attachments=[self.ctx.renderbuffer((width, height), 4, dtype="f1")],
-                depth_attachment=self.ctx.depth_renderbuffer((width, height)))
+            for old in (self.fbo, self.resolved):
+                if old is not None:
+                    old.release()
+            self.fbo, self.resolved = (self.ctx.framebuffer(
+                color_attachments=[self.ctx.renderbuffer((width, height), 4, samples=n,
+                                                         dtype="f1")],
+                depth_attachment=self.ctx.depth_renderbuffer((width, height), samples=n))
+                for n in (self.samples, 0))
             self.size = (width, height)
         return self.fbo
 
@@ -137,6 +144,9 @@ class Phong:
         fbo.use()
         fbo.clear(*self.background, 0.0, depth=1.0)
         self.vao.render()
+        if self.samples > 1:  # the resolve: glBlitFramebuffer into the single-sampled one
+            self.ctx.copy_framebuffer(self.resolved, fbo)
+            fbo = self.resolved
         self.ctx.finish()
         data = fbo.read(components=4, alignment=1)
         seconds = time.perf_counter() - t

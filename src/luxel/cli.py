@@ -31,6 +31,7 @@ from .render import MAX_SIZE, RENDERERS
 EXIT_USAGE = 2  # bad input of any kind: option values, scene data, unwritable output
 
 SHADINGS = ("flat", "gouraud", "phong")
+RENDER_SHADINGS = SHADINGS + ("wireframe",)  # luxel render also draws the edges alone
 SPECULARS = ("phong", "blinn")
 
 
@@ -713,8 +714,9 @@ def _first_run_hint(renderer, shading, seconds=None):
     from ._jitcache import compiled
 
     if renderer == "raster":
+        from .raster.edges import draw_edges
         from .raster.shade import SHADERS, SHADING_MODES
-        kernel, typical = SHADERS[SHADING_MODES[shading]], 15
+        kernel, typical = SHADERS.get(SHADING_MODES[shading], draw_edges), 15
     else:
         from .raytrace.trace import render_rows
         kernel, typical = render_rows, 25
@@ -838,11 +840,12 @@ def _ray_materials_hint(drawn, spinner):
               help="Image width in pixels.")
 @click.option("--height", type=PIXELS, default=480, show_default=True, metavar="PIXELS",
               help="Image height in pixels.")
-@click.option("--shading", type=click.Choice(SHADINGS, case_sensitive=False), default="phong",
-              show_default=True,
+@click.option("--shading", type=click.Choice(RENDER_SHADINGS, case_sensitive=False),
+              default="phong", show_default=True,
               help="Shading mode (SPEC §4): 'flat' evaluates eq. (26) once per triangle, "
                    "'gouraud' at the vertices and interpolates the colours, 'phong' at every "
-                   "pixel with interpolated normals.")
+                   "pixel with interpolated normals; 'wireframe' draws only the triangles' "
+                   "edges (hidden lines removed).")
 @click.option("--specular", type=click.Choice(SPECULARS, case_sensitive=False), default="phong",
               show_default=True,
               help="Specular term: 'phong' is (R·V)^n of eq. (24); 'blinn' is Blinn-Phong (N·H)^n.")
@@ -863,14 +866,19 @@ def _ray_materials_hint(drawn, spinner):
 @click.option("--max-depth", type=click.IntRange(0, 30), default=5, show_default=True,
               help="Ray tracer: reflection/refraction bounces; a ray beyond them returns black.")
 @click.option("--samples", type=click.IntRange(1, 1024), default=1, show_default=True,
-              help="Ray tracer: samples per pixel, a square number (1, 4, 9, 16, ...) laid out "
-                   "as a jittered grid; 1 traces the pixel centre.")
-@click.option("--shadows/--no-shadows", default=True, show_default=True,
-              help="Ray tracer: shadow rays (transparent occluders pass kt of the light).")
+              help="Samples per pixel. Rasterizer: 1, 2, 4, 8 or 16, multisampling as GL does "
+                   "it (coverage and depth per sample, shading once per pixel). Ray tracer: a "
+                   "square number (1, 4, 9, 16, ...) laid out as a jittered grid; 1 traces the "
+                   "pixel centre.")
+@click.option("--shadows/--no-shadows", default=None,
+              help="Ray tracer: shadow rays (transparent occluders pass kt of the light), on "
+                   "unless --no-shadows.")
+@click.option("--edges", is_flag=True, default=False,
+              help="Rasterizer: draw each triangle's edges over the shaded image.")
 @click.option("--fresnel", is_flag=True, default=False,
               help="Ray tracer: Schlick's Fresnel weights for reflection and refraction.")
 def render(scene, output, width, height, shading, specular, camera_name, srgb, cull, renderer,
-           max_depth, samples, shadows, fresnel):
+           max_depth, samples, shadows, edges, fresnel):
     """Render the scene file SCENE (luxel's YAML scene format, or JSON in the same
     structure) through one of its cameras and write one image.
 
@@ -903,7 +911,7 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
             frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
                                  specular=specular, cull_backfaces=cull, renderer=renderer,
                                  max_depth=max_depth, samples=samples, shadows=shadows,
-                                 fresnel=fresnel, progress=progress)
+                                 fresnel=fresnel, progress=progress, edges=edges)
         rendered = time.perf_counter() - rendered
         spinner.update(f"luxel render: writing {output}")
         _write(lambda _, path: frame.save(path, srgb=srgb), None, output)

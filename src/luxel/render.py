@@ -4,10 +4,12 @@ the frame's memory estimated (`frame_bytes`) against what the process can get
 
 import numpy as np
 
+from . import _check
 from ._numba_init import import_arraymath_without_scipy
 from .errors import LuxelError
 from .image import Frame
 from .raster.pipeline import SPECULAR_MODELS, render_raster
+from .raster.rasterize import SAMPLE_COUNTS
 from .raster.shade import SHADING_MODES
 from .scene.camera import Camera
 from .scene.scene import Scene
@@ -128,19 +130,38 @@ def _whole(name, value, low, high):
     return int(value)
 
 
+def _edge_color(value, background):
+    """The wireframe's colour: value (checked), or white on a dark background and black on a
+    light one (Rec. 709 luma below or above 0.5)."""
+    if value is None:
+        luma = float(np.dot(np.clip(background, 0.0, 1.0), (0.2126, 0.7152, 0.0722)))
+        return (1.0, 1.0, 1.0) if luma < 0.5 else (0.0, 0.0, 0.0)
+    return tuple(float(c) for c in np.clip(_check.colour("render", "edge_color", value), 0, 1))
+
+
 def render(scene, camera, width=640, height=480, shading="phong", specular="phong",
-           cull_backfaces=True, renderer="raster", max_depth=5, samples=1, shadows=True,
-           fresnel=False, analytic=True, progress=None):
+           cull_backfaces=True, renderer="raster", max_depth=5, samples=1, shadows=None,
+           fresnel=False, analytic=True, progress=None, edges=False, edge_color=None):
     """Render ``scene`` through ``camera`` into a width x height Frame.
 
     renderer: "raster" (the z-buffer pipeline, the default) or "raytrace" (Whitted, SPEC §6).
     specular: "phong" (R·V)^n, eq. (24), or "blinn" (N·H)^n.
 
     Rasterizer: shading "flat" | "gouraud" | "phong" (SPEC §4); cull_backfaces drops
-    triangles whose window vertices run clockwise (SPEC §1).
+    triangles whose window vertices run clockwise (SPEC §1); samples 1, 2, 4, 8 or 16:
+    multisampling as GL does it (SPEC §1): coverage and depth at each of GL's standard
+    sample points, the shading once per pixel and triangle at the pixel centre, the
+    samples' colours averaged. With samples > 1 the Frame's depth and face_id are the
+    pixel's nearest sample's (its smallest depth and that sample's face; −1 and 1.0 where
+    no sample is covered) and coverage counts the triangles that cover any sample.
+    edges: overlay each drawn triangle's edges as 1-pixel lines in edge_color (an RGB
+    colour; None: white on a dark background, black on a light one), depth-tested against
+    the surface with a small offset; shading "wireframe" draws the edges alone (over the
+    background, hidden lines removed).
 
     Ray tracer: max_depth bounces (a ray beyond it returns black); samples per pixel
-    (1, 4, 9, ...: a stratified, jittered square grid; 1 is the pixel centre); shadows;
+    (1, 4, 9, ...: a stratified, jittered square grid; 1 is the pixel centre); shadows
+    (None, the default, means on for the ray tracer);
     fresnel (Schlick's weights for reflection/refraction); analytic: trace sphere
     primitives as exact spheres; progress(rows_done, rows) is called as rows finish.
     The ray tracer always shades per point with the exact or interpolated normal, so
@@ -165,6 +186,10 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
                  len(draw.positions), len(draw.faces))
     if renderer == "raytrace":
         from .raytrace.pipeline import render_raytrace
+        if shading == "wireframe" or edges:
+            raise LuxelError("render: wireframe and edges are the rasterizer's "
+                             "(renderer='raster')")
+        shadows = True if shadows is None else bool(shadows)
         max_depth = _whole("max_depth", max_depth, 0, 30)
         samples = _whole("samples", samples, 1, 1024)
         side = int(round(samples ** 0.5))
@@ -175,6 +200,15 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
                                                 scene.background, max_depth, side, shadows,
                                                 fresnel, analytic, progress)
         return Frame(color, depth, face_id, None)
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) \
+            or samples not in SAMPLE_COUNTS:
+        raise LuxelError(f"render: samples must be one of {', '.join(map(str, SAMPLE_COUNTS))} "
+                         f"for the rasterizer (multisampling), got {samples!r}")
+    edge_rgb = None
+    if edges or shading == "wireframe":
+        edge_rgb = _edge_color(edge_color, scene.background)
     color, fragments = render_raster(draw, camera, width, height, mode, specular_model,
-                                     bool(cull_backfaces), scene.background)
-    return Frame(color, fragments.depth, fragments.face, fragments.coverage)
+                                     bool(cull_backfaces), scene.background, int(samples),
+                                     edge_rgb)
+    face, depth = fragments.nearest
+    return Frame(color, depth, face, fragments.coverage)

@@ -10,6 +10,7 @@ barycentrics in its face) and never see a triangle's screen position.
 """
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 from numba import njit, prange
@@ -18,10 +19,11 @@ from .. import transforms as T
 from ..buffers import frame_buffers
 from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
-from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles, rasterize_tiles,
-                        setup_triangles)
+from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles,
+                        nearest_samples, rasterize_tiles, sample_offsets, setup_triangles)
 from .schedule import interleaved
-from .shade import BLOCK_ROWS, GOURAUD, SHADERS
+from .edges import draw_edges
+from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
 
@@ -31,17 +33,32 @@ GUARD_PIXELS = 1 << 15
 
 @dataclass
 class Fragments:
-    """The rasterizer's output, one entry per pixel (row 0 at the top).
+    """The rasterizer's output, one entry per sample (row 0 at the top).
 
-    face: int32 (H, W), the scene face seen, −1 for none; depth: float32 (H, W), window
-    z in [0, 1], 1.0 for none; coverage: int32 (H, W), triangles covering the pixel
-    before the depth test. The perspective-correct barycentrics of a pixel in its face
-    follow from the face and the pixel (shade.perspective_barycentrics).
+    face: int32 (H, W·N), the scene face seen, −1 for none; depth: float32 (H, W·N), window
+    z in [0, 1], 1.0 for none — sample k of pixel i in column i·N + k, N = samples (one
+    sample: (H, W), a pixel's centre); coverage: int32 (H, W), triangles covering any
+    sample of the pixel before the depth test. The perspective-correct barycentrics of a
+    pixel in its face follow from the face and the pixel (shade.perspective_barycentrics).
     """
 
     face: np.ndarray
     depth: np.ndarray
     coverage: np.ndarray
+    samples: int = 1
+    order: np.ndarray = None  # int8 (T,) per raster triangle, rasterize.SKIP where it drew nothing
+
+    @cached_property
+    def nearest(self):
+        """(face, depth), int32 and float32 (H, W): per pixel, its nearest sample's (the
+        first on a tie; −1 and 1.0 where no sample is covered) — the buffers themselves
+        for one sample."""
+        if self.samples == 1:
+            return self.face, self.depth
+        face = np.empty(self.coverage.shape, np.int32)
+        depth = np.empty(self.coverage.shape, np.float32)
+        nearest_samples(self.face, self.depth, self.samples, face, depth)
+        return face, depth
 
 
 def guard_band(width, height):
@@ -141,38 +158,45 @@ def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
 
 
 def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cull_backfaces,
-              tri_material, materials, uv, textures):
-    """Coverage and depth test of every triangle → Fragments, the pieces of clipped faces
-    reported as their source face; ``textures`` = (texels, table, n_levels, has_alpha)."""
+              tri_material, materials, uv, textures, samples=1):
+    """Coverage and depth test of every triangle at ``samples`` points per pixel (SPEC §1,
+    multisampling) → Fragments, the pieces of clipped faces reported as their source face;
+    ``textures`` = (texels, table, n_levels, has_alpha)."""
+    offsets = sample_offsets(samples)
     n = len(triangles)
     order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
     drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
     tiles_x = (width + TILE_WIDTH - 1) // TILE_WIDTH
     tile_count = np.zeros((RANGES, tiles_x * ((height + TILE_HEIGHT - 1) // TILE_HEIGHT)), np.int64)
     setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
-                    n_drawn, tiles_x, tile_count)
+                    n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()))
     start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x)
-    face = frame_buffers.empty((height, width), np.int32)
-    depth = frame_buffers.empty((height, width), np.float32)
+    face = frame_buffers.empty((height, width * samples), np.int32)
+    depth = frame_buffers.empty((height, width * samples), np.float32)
     coverage = frame_buffers.empty((height, width), np.int32)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(interleaved(len(start) - 1), triangles, fixed, window, order, box, start,
                     items, tiles_x, width, height,
                     n_faces, source, face, depth, coverage, tri_material, materials, uv,
-                    cutouts, table, n_levels, has_alpha)
-    return Fragments(face, depth, coverage)
+                    cutouts, table, n_levels, has_alpha, offsets)
+    return Fragments(face, depth, coverage, samples, order)
 
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
-    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3)."""
+    """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3); the wireframe mode
+    leaves the background alone, for its edges."""
+    if mode == WIREFRAME:
+        color = frame_buffers.empty(fragments.coverage.shape + (3,), np.float32)
+        color[...] = np.clip(background, 0.0, 1.0)
+        return color
     slot_of = np.zeros(1, np.int32)
     if mode == GOURAUD:  # per-vertex scratch: where a block put the vertex's colours
         slot_of = frame_buffers.empty(len(draw.positions), np.int32)
         slot_of.fill(-1)
     texels, table, n_levels, _ = textures
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
-    color = frame_buffers.empty(fragments.face.shape + (3,), np.float32)
+    color = frame_buffers.empty(fragments.coverage.shape + (3,), np.float32)
     mesh = (draw.faces, draw.vertices, clip, draw.face_material)
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
@@ -181,20 +205,34 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     return color
 
 
-def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background):
-    """The whole pipeline for one DrawList → (color, Fragments)."""
-    aspect = width / height
-    clip, codes, window, fixed = vertex_stage(
-        draw.positions, camera.projection_matrix(aspect) @ camera.view_matrix(), width, height)
+def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples=1):
+    """vertex → clip → viewport → rasterize for one DrawList through view_projection →
+    (clip coordinates (V, 4), window coordinates (N, 4) and raster triangles (T, 3),
+    the clipped pieces' included, and the Fragments)."""
+    clip, codes, window, fixed = vertex_stage(draw.positions, view_projection, width, height)
     new_vertices, triangles, skip, corner_bary, source = clip_stage(clip, codes, draw.faces,
                                                                     width, height)
     if len(new_vertices):
         new_window, new_fixed = viewport_stage(new_vertices, width, height)
         window, fixed = np.concatenate([window, new_window]), np.concatenate([fixed, new_fixed])
-    textures = draw.packed_textures
     tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
     fragments = rasterize(window, fixed, triangles, skip, len(draw.faces), source, width, height,
-                          cull_backfaces, tri_material, draw.materials, uv, textures)
-    color = shade(mode, fragments, draw, clip, camera.pack(), specular_model, textures,
-                  background)
+                          cull_backfaces, tri_material, draw.materials, uv,
+                          draw.packed_textures, samples)
+    return clip, window, triangles, fragments
+
+
+def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
+                  samples=1, edges=None):
+    """The whole pipeline for one DrawList, ``samples`` per pixel → (color, Fragments);
+    edges, an RGB colour or None: each drawn triangle's edges over the image in it
+    (edges.py)."""
+    clip, window, triangles, fragments = draw_fragments(
+        draw, camera.projection_matrix(width / height) @ camera.view_matrix(), width, height,
+        cull_backfaces, samples)
+    color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
+                  draw.packed_textures, background)
+    if edges is not None or mode == WIREFRAME:
+        draw_edges(color, fragments.nearest[1], window, triangles, fragments.order,
+                   tuple(np.float32(c) for c in edges))
     return color, fragments

@@ -48,6 +48,32 @@ SWAPPED = 2  # back face drawn with culling off: vertices 1 and 2 swapped to run
 
 RANGES = 16  # consecutive ranges of triangles, set up and binned in parallel
 
+# Multisampling (SPEC §1): GL's standard sample positions, which are D3D's standard tables
+# (offsets from the pixel centre in 1/16 pixel) read with window y up, as Mesa places them:
+# its 4x samples sit at (0.375, 0.125), (0.875, 0.375), (0.125, 0.625), (0.625, 0.875)
+# from the pixel's bottom-left corner. One sample is the pixel centre.
+STANDARD_SAMPLES = {
+    1: ((0, 0),),
+    2: ((4, 4), (-4, -4)),
+    4: ((-2, -6), (6, -2), (-6, 2), (2, 6)),
+    8: ((1, -3), (-1, 3), (5, 1), (-3, -5), (-5, 5), (-7, -1), (3, 7), (7, -7)),
+    16: ((1, 1), (-1, -3), (-3, 2), (4, -1), (-5, -2), (2, 5), (5, 3), (3, -5),
+         (-2, 6), (0, -7), (-4, -6), (-6, 4), (-8, 0), (7, -4), (6, 7), (-7, -8)),
+}
+SAMPLE_COUNTS = tuple(STANDARD_SAMPLES)
+
+
+def sample_offsets(samples):
+    """int64 (N, 2): sample k's (x, y) offset from the pixel centre in 1/SUBPIXEL pixel,
+    window y up (exact: the tables are in 1/16 pixel)."""
+    return np.array(STANDARD_SAMPLES[samples], np.int64) * (SUBPIXEL // 16)
+
+
+def sample_positions(samples):
+    """float64 (N, 2): the sample points from the pixel's bottom-left corner, in pixels
+    (window y up): 0.5 + offset."""
+    return 0.5 + sample_offsets(samples) / SUBPIXEL
+
 
 @njit(cache=True, inline="always")
 def range_size(n):
@@ -57,7 +83,7 @@ def range_size(n):
 
 @njit(cache=True, parallel=True)
 def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn,
-                    tiles_x, tile_count):
+                    tiles_x, tile_count, reach):
     """Orientation and scissored pixel box of every triangle, the list of those drawn, and
     how many of them each screen tile gets (binning's first half, while the box is at hand).
 
@@ -69,9 +95,10 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
     is triangles r·size ... (r + 1)·size − 1, size = range_size(T)), the triangles that
     draw, in order: drawn[r·size : r·size + n_drawn[r]] (drawn int32 (T,), n_drawn (RANGES,));
     and tile_count int64 (RANGES, tiles), zero on entry: range r's drawn triangles whose box
-    touches tile k = ty * tiles_x + tx.
+    touches tile k = ty * tiles_x + tx. reach: how far (1/SUBPIXEL pixel) the pixel's
+    samples lie from its centre at most along x or y (0 for one sample, at the centre).
     """
-    half = SUBPIXEL // 2
+    lo, hi = SUBPIXEL // 2 - reach, SUBPIXEL // 2 + reach  # the samples' extent in a pixel
     n = tris.shape[0]
     size = range_size(n)
     for r in prange(RANGES):
@@ -92,11 +119,12 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
                 continue  # zero-area triangles draw nothing
             if area < 0 and cull:
                 continue
-            # Pixel x is covered only if its centre x*S + S/2 lies in [min, max].
-            x0 = max(0, -((half - min(ax, bx, cx)) // SUBPIXEL))  # ceil((min - S/2) / S)
-            x1 = min(width - 1, (max(ax, bx, cx) - half) // SUBPIXEL)
-            y0 = max(0, -((half - min(ay, by, cy)) // SUBPIXEL))
-            y1 = min(height - 1, (max(ay, by, cy) - half) // SUBPIXEL)
+            # Pixel x is covered only if a sample x*S + [lo, hi] lies in [min, max] (one
+            # sample: its centre x*S + S/2).
+            x0 = max(0, -((hi - min(ax, bx, cx)) // SUBPIXEL))  # ceil((min - hi) / S)
+            x1 = min(width - 1, (max(ax, bx, cx) - lo) // SUBPIXEL)
+            y0 = max(0, -((hi - min(ay, by, cy)) // SUBPIXEL))
+            y1 = min(height - 1, (max(ay, by, cy) - lo) // SUBPIXEL)
             if x0 > x1 or y0 > y1:
                 continue
             order[t] = AS_IS if area > 0 else SWAPPED
@@ -184,10 +212,17 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
 @njit(cache=True, inline="always")  # called per triangle: no call overhead
 def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, height,
                         face_id, depth, coverage, material, uv, texels, table, n_levels,
-                        alpha_test):
+                        alpha_test, offsets, at_sample):
     """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
     [bx0, bx1] x [by0, by1] (y up); with ``alpha_test``, fragments whose texel alpha is
-    below 0.5 are discarded."""
+    below 0.5 are discarded.
+
+    offsets int64 (N, 2): the N sample points' offsets from the pixel centre (1/SUBPIXEL
+    pixel, sample_offsets); face_id and depth are (H, W·N), sample k of pixel i at column
+    i·N + k. Coverage and depth are tested per sample, on the same snapped edges with the
+    same fill rule; the alpha test, like GL's fragment shader, once per pixel at its
+    centre; coverage[row, i] counts the triangles that cover any sample. at_sample int64
+    (3, N): scratch for each edge's value at each sample relative to the centre."""
     i0 = tri[0]
     i1 = tri[2] if flip else tri[1]
     i2 = tri[1] if flip else tri[2]
@@ -230,13 +265,28 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
     zc = z2 + c0 * (z0 - z2) + c1 * (z1 - z2)
     q0, q1, q2 = window[i0, 3], window[i1, 3], window[i2, 3]  # 1/w
 
+    n_samples = offsets.shape[0]
+    for k in range(n_samples):  # E at a sample = E at the centre + these (E is affine)
+        ox, oy = offsets[k, 0], offsets[k, 1]
+        at_sample[0, k] = -(Y2 - Y1) * ox + (X2 - X1) * oy
+        at_sample[1, k] = -(Y0 - Y2) * ox + (X0 - X2) * oy
+        at_sample[2, k] = -(Y1 - Y0) * ox + (X1 - X0) * oy
+
     for j in range(by0, by1 + 1):
         e0, e1, e2 = e0_row, e1_row, e2_row
         row = height - 1 - j
         yc = j + 0.5
         z_row = zy * yc + zc
         for i in range(bx0, bx1 + 1):
-            if (e0 | e1 | e2) >= 0:  # all three non-negative: covered
+            if n_samples == 1:  # all three non-negative: covered
+                covered = 1 if (e0 | e1 | e2) >= 0 else 0
+            else:
+                covered = 0
+                for k in range(n_samples):
+                    if ((e0 + at_sample[0, k]) | (e1 + at_sample[1, k])
+                            | (e2 + at_sample[2, k])) >= 0:
+                        covered |= 1 << k
+            if covered != 0:
                 xc = i + 0.5
                 # texels is None when no texture of the frame has alpha: then the alpha
                 # test is not even compiled.
@@ -251,10 +301,19 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
                             e2 += e2_dx
                             continue
                 coverage[row, i] += 1
-                z = np.float32(zx * xc + z_row)
-                if z < depth[row, i]:
-                    depth[row, i] = z
-                    face_id[row, i] = face
+                if n_samples == 1:
+                    z = np.float32(zx * xc + z_row)
+                    if z < depth[row, i]:
+                        depth[row, i] = z
+                        face_id[row, i] = face
+                else:
+                    for k in range(n_samples):
+                        if covered >> k & 1:
+                            z = np.float32(zx * (xc + offsets[k, 0] / SUBPIXEL)
+                                           + zy * (yc + offsets[k, 1] / SUBPIXEL) + zc)
+                            if z < depth[row, i * n_samples + k]:
+                                depth[row, i * n_samples + k] = z
+                                face_id[row, i * n_samples + k] = face
             e0 += e0_dx
             e1 += e1_dx
             e2 += e2_dx
@@ -266,7 +325,7 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
 @njit(cache=True, parallel=True)
 def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_x, width,
                     height, n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
-                    texels, table, n_levels, texture_alpha):
+                    texels, table, n_levels, texture_alpha, offsets):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel), in the
     order ``tiles`` (int64 (tiles,), schedule.interleaved); each first clears its pixels
     (face −1, depth 1.0 the far plane, coverage 0), which then stay in cache for its
@@ -277,9 +336,12 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
     (how many triangles covered the pixel, before the depth test) are written in place.
     A triangle whose material (tri_material (T,) into materials) has a texture with alpha
     (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
-    the packed textures.
+    the packed textures. offsets int64 (N, 2): the sample points (sample_offsets); with
+    N > 1, face_id and depth are (H, W·N), per sample (_rasterize_triangle).
     """
+    n_samples = offsets.shape[0]
     for j in prange(tiles.shape[0]):
+        at_sample = np.empty((3, n_samples), np.int64)
         k = tiles[j]
         tx0 = (k % tiles_x) * TILE_WIDTH
         ty0 = (k // tiles_x) * TILE_HEIGHT
@@ -288,8 +350,8 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
         for row in range(height - 1 - ty1, height - ty0):
             # Row views: indexed in 2D, LLVM vectorised these loops as scatters (AVX-512
             # vpscatterqd), a third of the kernel's time on the bunny at 1920x1080.
-            face_id[row][tx0:tx1 + 1] = -1
-            depth[row][tx0:tx1 + 1] = 1.0
+            face_id[row][tx0 * n_samples:(tx1 + 1) * n_samples] = -1
+            depth[row][tx0 * n_samples:(tx1 + 1) * n_samples] = 1.0
             coverage[row][tx0:tx1 + 1] = 0
         for m in range(start[k], start[k + 1]):
             # Two steps ahead: the triangle's own rows (its corners, box, order), which the
@@ -314,4 +376,19 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
                                 max(box[t, 0], tx0), max(box[t, 1], ty0),
                                 min(box[t, 2], tx1), min(box[t, 3], ty1), height,
                                 face_id, depth, coverage, material, uv, texels, table,
-                                n_levels, alpha_test)
+                                n_levels, alpha_test, offsets, at_sample)
+
+
+@njit(cache=True, parallel=True)
+def nearest_samples(face_id, depth, n_samples, nearest_face, nearest_depth):
+    """Per pixel, of the per-sample buffers face_id, depth (H, W·N): the nearest sample's
+    depth and face (the first such sample on a tie) into nearest_face int32 (H, W) and
+    nearest_depth float32 (H, W); −1 and 1.0 where no sample was covered."""
+    height, width = nearest_face.shape
+    for row in prange(height):
+        for i in range(width):
+            best = i * n_samples
+            for k in range(i * n_samples + 1, (i + 1) * n_samples):
+                if depth[row, k] < depth[row, best]:
+                    best = k
+            nearest_face[row, i], nearest_depth[row, i] = face_id[row, best], depth[row, best]

@@ -34,7 +34,8 @@ from ..shading.vec import cross, normalize, sub
 FLAT = 0
 GOURAUD = 1
 PHONG = 2
-SHADING_MODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG}
+WIREFRAME = 3  # no surface shading: the background and the edges alone (edges.py)
+SHADING_MODES = {"flat": FLAT, "gouraud": GOURAUD, "phong": PHONG, "wireframe": WIREFRAME}
 
 
 @njit(cache=True, inline="always")
@@ -310,12 +311,29 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
 BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
+@njit(cache=True, inline="always")
+def _resolve(color, resolve, top, bottom, n_samples):
+    """The multisample resolve (SPEC §1): color rows top..bottom − 1 = the mean of each
+    pixel's samples, resolve ((bottom − top)·W, 3) holding their sum (Σ weight · colour)."""
+    W = color.shape[1]
+    for r in range(top, bottom):
+        for c in range(W):
+            p = (r - top) * W + c
+            for ch in range(3):
+                color[r, c, ch] = resolve[p, ch] / n_samples
+
+
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
 def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, table,
                     n_levels, background):
-    """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
+    """Colour every pixel of the fragment buffer face (H, W·N) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
     ``blocks`` (schedule.interleaved).
+
+    N samples per pixel (face's column i·N + k is pixel i's sample k; N = 1: the pixel's
+    centre): each face seen by some sample of a pixel is shaded once, at the pixel centre
+    (even where the centre lies outside it, as GL without sample shading), and the pixel
+    gets the mean over its samples of their face's colour or the background (SPEC §1).
 
     mesh = (faces, vertices, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
@@ -330,7 +348,8 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     """
     faces, vertices, clip, face_material = mesh
     materials, lights, ambient, camera, specular_model = lighting
-    H, W = face.shape
+    H, W = color.shape[0], color.shape[1]
+    n_samples = face.shape[1] // W
     screen = (float(W), float(H))
     bg = _clamp01((background[0], background[1], background[2]))
     ndc_x, ndc_y = pixel_ndc(W, H)
@@ -338,19 +357,43 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
         # the block's pixels lists the covered ones and writes the background elsewhere.
-        size = (bottom - top) * W
+        # Multisampled: one fragment per pixel and distinct face among its samples, with
+        # how many samples it won (weight); the background's share is put in resolve.
+        size = (bottom - top) * W * n_samples
         row, column = np.empty(size, np.int32), np.empty(size, np.int32)
         frag_face = np.empty(size, np.int32)
+        weight = np.empty(size if n_samples > 1 else 0, np.int32)
+        resolve = np.empty(((bottom - top) * W if n_samples > 1 else 0, 3))
         n = 0
         for r in range(top, bottom):
             for c in range(W):
-                f = face[r, c]
-                if f >= 0:
-                    row[n], column[n], frag_face[n] = r, c, f
-                    n += 1
-                else:
-                    color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
+                if n_samples == 1:
+                    f = face[r, c]
+                    if f >= 0:
+                        row[n], column[n], frag_face[n] = r, c, f
+                        n += 1
+                    else:
+                        color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
+                    continue
+                first, empty = n, 0
+                for k in range(c * n_samples, (c + 1) * n_samples):
+                    f = face[r, k]
+                    if f < 0:
+                        empty += 1
+                        continue
+                    q = first
+                    while q < n and frag_face[q] != f:
+                        q += 1
+                    if q == n:
+                        row[n], column[n], frag_face[n], weight[n] = r, c, f, 0
+                        n += 1
+                    weight[q] += 1
+                p = (r - top) * W + c
+                for ch in range(3):
+                    resolve[p, ch] = empty * bg[ch]
         if n == 0:
+            if n_samples > 1:
+                _resolve(color, resolve, top, bottom, n_samples)
             continue
         row, column, frag_face = row[:n], column[:n], frag_face[:n]
         frag_material = np.empty(n, np.int32)
@@ -387,7 +430,14 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     texel = texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels,
                                        table, n_levels, screen)
                     col = _clamp01(modulate(texel, lo, hi))
-            color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
+            if n_samples == 1:
+                color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
+            else:
+                p = (r - top) * W + c
+                for ch in range(3):
+                    resolve[p, ch] += weight[k] * col[ch]
+        if n_samples > 1:
+            _resolve(color, resolve, top, bottom, n_samples)
 
 
 # One parallel kernel per mode: inlined with its mode a constant, shade_fragments keeps only
