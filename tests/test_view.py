@@ -417,6 +417,7 @@ def test_options_lights_and_materials_change_the_frame_as_lx_render_says(server)
     ('{"type": "light", "index": 1, "direction": [0, 0, 0]}', "zero vector"),
     ('{"type": "material", "index": 2, "n": 3}', "no material 2"),
     ('{"type": "options", "term": "ambient-ish"}', "unknown term"),
+    ('{"type": "options", "term": "light 2"}', "unknown term"),
     ('{"type": "camera", "eye": [1, 2, 3], "target": [1, 2, 3]}', "'camera' message"),
     (b"\x00\x01binary", "binary messages are not part of the protocol"),
 ])
@@ -435,6 +436,36 @@ def test_a_bad_message_gets_an_error_and_a_log_line_and_the_viewer_goes_on(serve
                                  m["camera"]["eye"] != list(CAMERA.eye))
             np.testing.assert_array_equal(decode(data), expected(small_scene(), meta))
     assert "refused a message" in caplog.text and says.split(";")[0] in caplog.text
+
+
+needs_explain = pytest.mark.skipif(not hasattr(lx, "explain"), reason="lx.explain is not there")
+
+
+@needs_explain
+def test_the_term_control_shows_each_term_lx_explain_gives(server):
+    with connect(server) as ws:
+        ws.send(json.dumps({"type": "hello"}))
+        state, _ = receive(ws, lambda m: m["type"] == "state")
+        assert state["terms"] == ["combined", "ambient", "diffuse", "specular", "emission",
+                                  "light 0", "light 1"]
+        receive(ws, is_png_frame)
+        ws.send(json.dumps({"type": "light", "index": 0, "on": False}))
+        for term in state["terms"][1:]:
+            ws.send(json.dumps({"type": "options", "term": term}))
+            meta, data = receive(ws, lambda m: is_png_frame(m) and m["options"]["term"] == term)
+            shown_pixels = decode(data)
+            lit = small_scene()
+            lit.lights = lit.lights[1:]  # light 0 is off
+            e = lx.explain(lit, S.camera_from(meta["camera"]), W, H)
+            if term.startswith("light"):
+                i = int(term.split()[1])
+                want = (np.zeros((H, W, 3)) if i == 0 else
+                        e.lights[0].diffuse + e.lights[0].specular)
+            else:
+                want = getattr(e, term)
+            np.testing.assert_array_equal(shown_pixels,
+                                          np.rint(np.clip(want, 0, 1) * 255).astype(np.uint8))
+            assert term != "diffuse" or shown_pixels.max() > 0  # not a black picture
 
 
 def test_save_sends_the_view_as_png(server):
