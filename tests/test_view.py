@@ -58,10 +58,12 @@ def decode(data):
 def expected(scene, meta):
     """lx.render of `scene` for the camera and options a frame's metadata reports."""
     o = meta["options"]
-    kwargs = dict(width=meta["image_width"], height=meta["image_height"], shading=o["shading"],
+    kwargs = dict(width=meta["image_width"], height=meta["image_height"], samples=o["samples"],
                   specular=o["specular"], cull_backfaces=o["cull"], renderer=o["renderer"])
     if o["renderer"] == "raytrace":
-        kwargs.update(samples=o["samples"], shadows=o["shadows"])
+        kwargs.update(shadows=o["shadows"])
+    else:
+        kwargs.update(shading=o["shading"], edges=o["edges"])
     return lx.render(scene, S.camera_from(meta["camera"]), **kwargs).to_uint8()
 
 
@@ -407,6 +409,25 @@ def test_options_lights_and_materials_change_the_frame_as_lx_render_says(server)
         state, _ = receive(ws, lambda m: m["type"] == "state")
         assert state["lights"][0]["position"] == [3.0, 4.0, 5.0] and state["lights"][1]["on"]
         assert state["materials"][1]["kd"] == pytest.approx([0.8, 0.2, 0.2])
+
+
+def test_multisampling_edges_and_wireframe_are_the_rasterizers(server):
+    with connect(server) as ws:
+        ws.send(json.dumps({"type": "hello"}))
+        receive(ws, is_png_frame)
+        for change in ({"samples": 4}, {"edges": True}, {"shading": "wireframe", "samples": 1}):
+            ws.send(json.dumps({"type": "options", **change}))
+            meta, data = receive(ws, lambda m: is_png_frame(m) and all(
+                m["options"][k] == v for k, v in change.items()))
+            np.testing.assert_array_equal(decode(data), expected(small_scene(), meta))
+        ws.send(json.dumps({"type": "options", "samples": 9}))
+        error, _ = receive(ws, lambda m: m["type"] == "error")
+        assert "samples: 9 is not one of 1, 2, 4, 8, 16 for the raster renderer" in error["message"]
+        ws.send(json.dumps({"type": "options", "samples": 8}))
+        receive(ws, lambda m: is_png_frame(m) and m["options"]["samples"] == 8)
+        ws.send(json.dumps({"type": "options", "renderer": "raytrace"}))  # 8 is not a square
+        meta, _ = receive(ws, lambda m: is_png_frame(m) and m["options"]["renderer"] == "raytrace")
+        assert meta["options"]["samples"] == 1
 
 
 @pytest.mark.parametrize("message, says", [

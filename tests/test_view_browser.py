@@ -111,7 +111,8 @@ def shown(driver):
 def rendered(meta):
     o = meta["options"]
     return lx.render(scene(), S.camera_from(meta["camera"]), W, H, shading=o["shading"],
-                     specular=o["specular"], cull_backfaces=o["cull"]).to_uint8()
+                     specular=o["specular"], cull_backfaces=o["cull"], samples=o["samples"],
+                     edges=o["edges"]).to_uint8()
 
 
 def test_the_page_loads_without_errors_and_has_its_controls(page):
@@ -184,7 +185,8 @@ def test_the_anywidget_entry_point_draws_the_frames_its_model_sends(page):
             "width": W, "height": H, "image_width": W, "image_height": H, "ms": 1.0,
             "triangles": 146, "camera": S.describe_camera(CAMERA), "lights_on": [True],
             "options": {"renderer": "raster", "shading": "flat", "specular": "phong",
-                        "cull": True, "term": "combined", "samples": 1, "shadows": True}}
+                        "cull": True, "term": "combined", "samples": 1, "shadows": True,
+                        "edges": False}}
     state = {"type": "state", "terms": ["combined"], "options": meta["options"],
              "lights": [], "materials": [], "width": W, "height": H, "triangles": 146,
              "camera": meta["camera"]}

@@ -9,7 +9,7 @@ refused: a mouse can produce them.
 Client → server: ``hello`` (send the state and a frame), ``orbit`` / ``pan`` (a drag of
 dx, dy pixels), ``zoom`` (a wheel's delta), ``reframe``, ``camera`` (eye, target, up set
 exactly: for scripts and tests), ``options`` (renderer, shading, specular, cull, term,
-samples, shadows), ``light`` (index: on, position or direction), ``material`` (index:
+samples, shadows, edges), ``light`` (index: on, position or direction), ``material`` (index:
 ka, kd, ks, n), ``rest`` (the camera stopped: send the view losslessly), ``save`` (a PNG
 of the view to download), ``ack`` (frame id drawn: flow control).
 
@@ -96,12 +96,13 @@ class SetCamera(_Message):
 class Options(_Message):
     type: Literal["options"]
     renderer: Optional[Literal["raster", "raytrace"]] = None
-    shading: Optional[Literal["flat", "gouraud", "phong"]] = None
+    shading: Optional[Literal["flat", "gouraud", "phong", "wireframe"]] = None
     specular: Optional[Literal["phong", "blinn"]] = None
     cull: Optional[bool] = None
     term: Optional[Annotated[str, Field(max_length=40)]] = None  # checked against the scene's terms
-    samples: Optional[Literal[1, 4, 9, 16]] = None
+    samples: Optional[Literal[1, 2, 4, 8, 9, 16]] = None  # checked against the renderer
     shadows: Optional[bool] = None
+    edges: Optional[bool] = None
 
 
 class SetLight(_Message):
@@ -143,6 +144,10 @@ TYPES = tuple(kind.model_fields["type"].annotation.__args__[0] for kind in _KIND
 
 #: Messages that move the camera: the frames they cause go as JPEG until the camera rests.
 MOVING = (Orbit, Pan, Zoom)
+
+#: The sample counts each renderer takes: the rasterizer's multisampling (as GL's), the
+#: ray tracer's jittered square grid per pixel.
+SAMPLES = {"raster": (1, 2, 4, 8, 16), "raytrace": (1, 4, 9, 16)}
 
 
 def parse(text):

@@ -202,12 +202,13 @@ class Session:
     """What one viewer shows: a private copy of the scene, the camera, the options.
 
     ``render_options`` are lx.render's: renderer, shading, specular, cull_backfaces,
-    samples, shadows, max_depth, fresnel (the ray tracer's).
+    samples (the rasterizer's multisampling or the ray tracer's samples per pixel), edges
+    (the rasterizer's), shadows, max_depth, fresnel (the ray tracer's).
     """
 
     def __init__(self, scene, camera=None, width=640, height=480, renderer="raster",
                  shading="phong", specular="phong", cull_backfaces=True, samples=1,
-                 shadows=True, max_depth=5, fresnel=False):
+                 shadows=True, max_depth=5, fresnel=False, edges=False):
         if not isinstance(scene, lx.Scene):
             raise lx.LuxelError(f"view: scene must be a luxel Scene, got {type(scene).__name__}")
         for name, value in (("width", width), ("height", height)):
@@ -235,12 +236,13 @@ class Session:
         self.orbit = OrbitCamera(camera, (lo + hi) / 2, radius)
         self.options = {"renderer": renderer, "shading": shading, "specular": specular,
                         "cull": bool(cull_backfaces), "term": "combined", "samples": samples,
-                        "shadows": bool(shadows)}
+                        "shadows": bool(shadows), "edges": bool(edges)}
         self.max_depth, self.fresnel = max_depth, fresnel
         # Fail now, with lx.render's own message, on an option it would refuse.
         try:
-            P.Options(type="options", **{k: v for k, v in self.options.items() if k != "term"})
-        except Exception as exc:  # noqa: BLE001 - pydantic's error, as one line
+            self._set_options(P.Options(type="options", **{k: v for k, v in self.options.items()
+                                                           if k != "term"}))
+        except Exception as exc:  # noqa: BLE001 - pydantic's error or ours, as one line
             raise lx.LuxelError(f"view: {str(exc).splitlines()[-1].strip()}") from None
 
     @property
@@ -269,11 +271,7 @@ class Session:
             except lx.LuxelError as exc:
                 raise P.ProtocolError(f"'camera' message: {exc}") from None
         elif isinstance(message, P.Options):
-            changes = message.model_dump(exclude_none=True, exclude={"type"})
-            if "term" in changes and changes["term"] not in self.terms:
-                raise P.ProtocolError(f"'options' message: term: unknown term "
-                                      f"{changes['term']!r}; one of {', '.join(self.terms)}")
-            self.options.update(changes)
+            self._set_options(message)
         elif isinstance(message, P.SetLight):
             self._edit_light(message)
         elif isinstance(message, P.SetMaterial):
@@ -281,6 +279,20 @@ class Session:
         else:
             return False
         return True
+
+    def _set_options(self, message):
+        changes = message.model_dump(exclude_none=True, exclude={"type"})
+        if "term" in changes and changes["term"] not in self.terms:
+            raise P.ProtocolError(f"'options' message: term: unknown term "
+                                  f"{changes['term']!r}; one of {', '.join(self.terms)}")
+        renderer = changes.get("renderer", self.options["renderer"])
+        allowed = P.SAMPLES[renderer]
+        if changes.get("samples", 1) not in allowed:
+            raise P.ProtocolError(f"'options' message: samples: {changes['samples']} is not one "
+                                  f"of {', '.join(map(str, allowed))} for the {renderer} renderer")
+        if self.options.get("samples", 1) not in allowed and "samples" not in changes:
+            changes["samples"] = 1  # another renderer: its own choices
+        self.options.update(changes)
 
     def _edit_light(self, m):
         if m.index >= len(self.lights):
@@ -324,12 +336,13 @@ class Session:
     def render_arguments(self, width, height):
         """(camera, keyword arguments of lx.render) for the current view."""
         o = self.options
-        kwargs = {"width": width, "height": height, "shading": o["shading"],
-                  "specular": o["specular"], "cull_backfaces": o["cull"],
-                  "renderer": o["renderer"]}
-        if o["renderer"] == "raytrace":
-            kwargs.update(samples=o["samples"], shadows=o["shadows"], max_depth=self.max_depth,
-                          fresnel=self.fresnel)
+        kwargs = {"width": width, "height": height, "specular": o["specular"],
+                  "cull_backfaces": o["cull"], "renderer": o["renderer"],
+                  "samples": o["samples"]}
+        if o["renderer"] == "raytrace":  # shading and edges are the rasterizer's
+            kwargs.update(shadows=o["shadows"], max_depth=self.max_depth, fresnel=self.fresnel)
+        else:
+            kwargs.update(shading=o["shading"], edges=o["edges"])
         return self.orbit.camera(), kwargs
 
     def render(self, width, height, progress=None):
@@ -346,8 +359,8 @@ class Session:
             return self._term_image(camera, kwargs, term)
 
     def _term_image(self, camera, kwargs, term):
-        if kwargs["renderer"] == "raytrace":  # the terms are those of each pixel centre's ray
-            kwargs = {**kwargs, "samples": 1}
+        kwargs = {**kwargs, "samples": 1}  # the terms are those at each pixel's centre
+        kwargs.pop("edges", None)
         explanation = lx.explain(self.scene, camera, **kwargs)
         if term in EXPLAIN_TERMS:
             color = getattr(explanation, term)
@@ -516,6 +529,9 @@ class FrameLoop:
                     self._last = self._render_and_send(self._moving)
                 except Cancelled:
                     continue  # the newer messages are in the inbox: apply them, render again
+                except lx.LuxelError as exc:  # options lx.render refuses together
+                    log.warning("luxel view: %s", exc)
+                    self._emit({"type": "error", "message": str(exc)})
                 self._dirty = False
                 self._rest_due = time.monotonic() + REST_SECONDS
             elif self._due(now) == 0.0 and self._last is not None and self._last[1] == "jpeg":

@@ -8,10 +8,12 @@
 
 const CHOICES = {
   renderer: [["raster", "raster"], ["raytrace", "ray tracer"]],
-  shading: [["flat", "flat"], ["gouraud", "Gouraud"], ["phong", "Phong"]],
+  shading: [["flat", "flat"], ["gouraud", "Gouraud"], ["phong", "Phong"], ["wireframe", "wireframe"]],
   specular: [["phong", "Phong R·V"], ["blinn", "Blinn N·H"]],
-  samples: [[1, "1"], [4, "4"], [9, "9"], [16, "16"]],
 };
+
+// Samples per pixel: the rasterizer's multisampling (GL's patterns), the ray tracer's grid.
+const SAMPLES = { raster: [1, 2, 4, 8, 16], raytrace: [1, 4, 9, 16] };
 
 export const KEYS = [
   ["1 / 2 / 3", "flat / Gouraud / Phong shading"],
@@ -32,10 +34,9 @@ const TEMPLATE = `
   <label>specular <select data-lx="specular"></select></label>
   <label>term <select data-lx="term"><option value="combined">combined</option></select></label>
   <label><input type="checkbox" data-lx="culling" checked> back-face culling</label>
-  <span class="lx-raytrace">
-    <label>samples <select data-lx="samples"></select></label>
-    <label><input type="checkbox" data-lx="shadows" checked> shadows</label>
-  </span>
+  <label>samples <select data-lx="samples"></select></label>
+  <span class="lx-raster"><label><input type="checkbox" data-lx="edges"> edges</label></span>
+  <span class="lx-raytrace"><label><input type="checkbox" data-lx="shadows" checked> shadows</label></span>
   <button type="button" data-lx="reframe">reframe</button>
   <button type="button" data-lx="save">save PNG</button>
 </div>
@@ -86,6 +87,8 @@ export function mount(root, transport, { ids = false, keyTarget = root } = {}) {
     if (ids) node.id = node.dataset.lx;
   }
   for (const [name, options] of Object.entries(CHOICES)) fillSelect(ui[name], options);
+  fillSelect(ui.samples, SAMPLES.raster.map((n) => [n, String(n)]));
+  ui.samples.dataset.renderer = "raster";
   ui.keys.replaceChildren(...KEYS.flatMap(([key, what]) => {
     const dt = document.createElement("dt");
     const dd = document.createElement("dd");
@@ -104,19 +107,26 @@ export function mount(root, transport, { ids = false, keyTarget = root } = {}) {
     const m = viewer.meta;
     if (!m) return;
     const fps = recent.length > 1 ? (recent.length - 1) / ((recent.at(-1) - recent[0]) / 1000) : 0;
-    const what = m.options.renderer === "raster" ? m.options.shading : "ray traced";
+    const what = (m.options.renderer === "raster" ? m.options.shading : "ray traced")
+      + (m.options.samples > 1 ? ` ×${m.options.samples}` : "");
     ui.status.textContent = `${m.ms.toFixed(1)} ms · ${m.triangles.toLocaleString("en")} triangles · `
       + `${m.width}×${m.height} · ${what} · ${m.options.term} · ${m.format.toUpperCase()}`
       + (m.preview ? " preview" : "") + (fps ? ` · ${fps.toFixed(0)} fps` : "");
   }
 
   function showOptions(options) {
+    const renderer = options.renderer || ui.renderer.value;
+    if (ui.samples.dataset.renderer !== renderer) {
+      fillSelect(ui.samples, SAMPLES[renderer].map((n) => [n, String(n)]));
+      ui.samples.dataset.renderer = renderer;
+    }
     for (const name of ["renderer", "shading", "specular", "term", "samples"]) {
       if (options[name] !== undefined) ui[name].value = String(options[name]);
     }
-    ui.culling.checked = options.cull;
-    ui.shadows.checked = options.shadows;
-    root.classList.toggle("lx-raytracing", options.renderer === "raytrace");
+    for (const [name, box] of [["cull", "culling"], ["shadows", "shadows"], ["edges", "edges"]]) {
+      if (options[name] !== undefined) ui[box].checked = options[name];
+    }
+    root.classList.toggle("lx-raytracing", renderer === "raytrace");
   }
 
   function showState(state) {
@@ -221,6 +231,7 @@ export function mount(root, transport, { ids = false, keyTarget = root } = {}) {
   ui.samples.addEventListener("change", () => options({ samples: Number(ui.samples.value) }));
   ui.culling.addEventListener("change", () => options({ cull: ui.culling.checked }));
   ui.shadows.addEventListener("change", () => options({ shadows: ui.shadows.checked }));
+  ui.edges.addEventListener("change", () => options({ edges: ui.edges.checked }));
   ui.reframe.addEventListener("click", () => transport.send({ type: "reframe" }));
   ui.save.addEventListener("click", () => transport.send({ type: "save" }));
   ui.material.addEventListener("change", showMaterial);
@@ -297,7 +308,7 @@ export function mount(root, transport, { ids = false, keyTarget = root } = {}) {
     }[key];
     if (change) {
       options(change);
-      showOptions({ ...{ cull: ui.culling.checked, shadows: ui.shadows.checked }, ...change });
+      showOptions(change);
     } else if (key === "f") transport.send({ type: "reframe" });
     else if (key === "s") transport.send({ type: "save" });
     else return;
