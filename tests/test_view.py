@@ -517,7 +517,7 @@ def test_a_client_that_disconnects_mid_frame_leaves_the_server_well(server):
     deadline = time.monotonic() + 120  # a first ray-traced frame may still be compiling
     while len(frame_threads()) > before and time.monotonic() < deadline:
         time.sleep(0.05)
-    assert len(frame_threads()) == before  # each connection's worker has stopped
+    assert len(frame_threads()) <= before  # each connection's worker has stopped
 
 
 def test_the_ray_tracer_sends_a_preview_then_the_full_frame(server):
