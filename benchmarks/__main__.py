@@ -40,7 +40,7 @@ import luxel as lx
 from luxel import transforms as T
 
 from .peers import INSTALL, WHAT, status
-from .raster import DATA, camera_for, scene_with
+from .raster import DATA, WHERE, camera_for, scene_with
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -154,7 +154,7 @@ def load_meshes(names):
         if (DATA / files[name]).exists():
             meshes[name] = lx.Mesh.load(DATA / files[name])
         else:
-            print(f"  ({DATA / files[name]} not found: {name} skipped)")
+            print(f"  ({DATA / files[name]} not found: {name} skipped; {WHERE})")
     return meshes
 
 
@@ -422,6 +422,7 @@ def peak_rss_mib(peer):
 
 def case_memory(report, peers, quick, repeats, images):
     if not (DATA / "dragon/dragon_vrip.ply").exists():
+        print(f"  (memory: {DATA / 'dragon/dragon_vrip.ply'} not found: skipped; {WHERE})")
         return
     text = (f"memory, peak RSS of a fresh process that loads the dragon (luxel's PLY reader) and "
             f"renders it at 1920x1080 (Phong): luxel {peak_rss_mib('luxel'):,.0f} MiB")

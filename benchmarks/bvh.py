@@ -98,6 +98,8 @@ def main():
     if path.exists():
         mesh, name = lx.Mesh.load(path), "dragon"
     else:
+        print(f"({path} not found: a 1M-triangle sphere instead; put the project's data "
+              f"folder at {DATA}, ../shared/data beside the repository)")
         mesh, name = lx.primitives.sphere(slices=1000, stacks=500), "sphere"
     F = len(mesh.faces)
     print(f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "

@@ -30,6 +30,9 @@ MODES = ("flat", "gouraud", "phong")
 
 
 DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
+#: What to do when a large model is missing (the small ones ship in luxel.data).
+WHERE = (f"the large models (bunny/bun_zipper.ply, dragon/dragon_vrip.ply) are read from {DATA}: "
+         "put the project's data folder there, ../shared/data beside the repository")
 
 
 def camera_for(mesh):
@@ -62,8 +65,7 @@ def texture_costs(repeats, size):
     """A tiled floor receding to the horizon (every pixel below it textured) and Spot the cow
     with its texture: Phong untextured vs each texture filter."""
     width, height = size
-    texture = (lx.Texture.load(DATA / "spot/spot_texture.png") if (DATA / "spot").exists()
-               else lx.Texture.checker(squares=16, texels_per_square=64))
+    texture = lx.Texture.load(lx.data.path("spot_texture.png"))
     floor = lx.primitives.plane(width=400, depth=400)
     camera = lx.Camera(eye=(0, 1.5, 3), target=(0, 0.5, -4), fovy=np.radians(60), near=0.05, far=500)
     cells = []
@@ -110,7 +112,7 @@ def main():
         if (DATA / file).exists():
             meshes[name] = lx.Mesh.load(DATA / file)
         else:
-            print(f"({DATA / file} not found: {name} skipped)")
+            print(f"({DATA / file} not found: {name} skipped; {WHERE})")
     meshes["sphere 100k"] = lx.primitives.sphere(slices=317, stacks=158)
     meshes["sphere 1M"] = lx.primitives.sphere(slices=1000, stacks=500)
     print(f"luxel {lx.__version__} | Python {platform.python_version()} | "

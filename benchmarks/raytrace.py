@@ -21,7 +21,7 @@ from luxel import transforms as T
 from luxel.raytrace.bvh import build_bvh
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from raster import DATA, camera_for, scene_with  # noqa: E402
+from raster import DATA, WHERE, camera_for, scene_with  # noqa: E402
 
 
 def glass_sphere_scene():
@@ -70,7 +70,7 @@ def main():
                       f"{build:.2f} s, once per scene)", scene_with(dragon), camera_for(dragon),
                       dict(max_depth=0, shadows=False)))
     else:
-        print(f"({DATA} not found: dragon skipped)")
+        print(f"({DATA / 'dragon/dragon_vrip.ply'} not found: dragon skipped; {WHERE})")
     cases.append(("glass sphere over a checkerboard, max depth 5, shadows",
                   *glass_sphere_scene(), dict(max_depth=5)))
     for name, scene, camera, options in cases:

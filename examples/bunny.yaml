@@ -1,9 +1,10 @@
-# bunny.yaml — the Stanford bunny (69,451 triangles, a real 3D scan) under coloured lights.
+# bunny.yaml — the Stanford bunny (16,301 triangles, a real 3D scan) under coloured lights.
 #
 # What it teaches:
-#   - A mesh from a file: `file:` is relative to this scene file's folder, so the scan is
-#     read from the project's shared data and never copied (Mesh.load reads PLY, OBJ,
-#     STL, OFF, glTF). The PLY stores no normals: luxel computes area-weighted vertex
+#   - A mesh from a file: `file: luxel:NAME` names a file that ships with luxel (here
+#     Stanford's own decimation of the scan, level 2), so the scene renders wherever luxel
+#     is installed; any other `file:` is a path relative to this scene file's folder
+#     (Mesh.load reads PLY, OBJ, STL, OFF, glTF). The PLY stores no normals: luxel computes area-weighted vertex
 #     normals.
 #   - Placing a model with transforms in order: the scan is about 0.15 units tall, so it
 #     is first scaled by 20 (about the origin), then moved so that it sits on the floor
@@ -31,7 +32,7 @@ materials:
   clay: {diffuse: [0.85, 0.82, 0.78], specular: 0.3, shininess: 30}
   floor: {diffuse: [0.32, 0.32, 0.34], specular: 0.1, shininess: 8}
 meshes:
-  bunny: {file: ../../shared/data/bunny/bun_zipper.ply}
+  bunny: {file: luxel:bun_zipper_res2.ply}
   floor: {primitive: plane, width: 40, depth: 40, segments: 20}
 nodes:
   - {name: floor, mesh: floor, material: floor}

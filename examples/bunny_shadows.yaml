@@ -13,7 +13,7 @@
 #     behind the bunny, neither light arrives: only the ambient term is left (eq. 20).
 #   - The shadows are sharp, because point lights have no size (soft shadows would need
 #     area lights and many shadow rays per point). --samples 4 smooths their edges and
-#     those of the 69,451 triangles of the scan.
+#     those of the 16,301 triangles of the scan.
 #   - A big mesh for a ray tracer: the triangles are put into a bounding volume
 #     hierarchy (BVH) once, so that each ray is tested against a few of them, not all.
 #
@@ -34,7 +34,7 @@ materials:
   clay: {diffuse: [0.82, 0.8, 0.76], specular: 0.25, shininess: 30}
   floor: {diffuse: [0.62, 0.62, 0.62], specular: 0.05, shininess: 8}
 meshes:
-  bunny: {file: ../../shared/data/bunny/bun_zipper.ply}
+  bunny: {file: luxel:bun_zipper_res2.ply}
   floor: {primitive: plane, width: 40, depth: 40, segments: 20}
 nodes:
   - {name: floor, mesh: floor, material: floor}

@@ -1,7 +1,7 @@
 # teapot.yaml — the Utah teapot (Martin Newell, 1975) in glazed porcelain, coloured lights.
 #
 # What it teaches:
-#   - An OBJ mesh read from the shared data by a path relative to this file.
+#   - An OBJ mesh that ships with luxel, named `file: luxel:teapot.obj`.
 #   - The elementary illumination model, eq. (26), term by term: a small ambient term
 #     (eq. 20) keeps the shadow side from going black; two coloured point lights give the
 #     Lambert diffuse term (eq. 21-22) — orange from the left, teal from the right,
@@ -10,9 +10,11 @@
 #     Shininess 90 keeps the highlights small: a glazed surface.
 #   - Back-face culling on an open mesh: the teapot is not watertight (its lid, body and
 #     spout are separate patches). Culled, you see no inside through the gaps; try
-#     `--no-cull` to draw the back faces too. The faint vertical seams on the body are
-#     where the patches meet: the file repeats the vertices along them, so each side
-#     gets its own computed vertex normals.
+#     `--no-cull` to draw the back faces too.
+#   - Welding: the file repeats the vertices where its patches meet, so each side of a
+#     seam would get its own computed vertex normals and show a faint line. `weld: true`
+#     computes the normals over the positions welded where they are equal, so the body
+#     is smooth across its seams (delete it to see them).
 #
 #     luxel render examples/teapot.yaml -o teapot.png
 camera:
@@ -31,7 +33,7 @@ materials:
   porcelain: {diffuse: [0.8, 0.8, 0.78], specular: 0.8, shininess: 90}
   table: {diffuse: [0.28, 0.27, 0.26], specular: 0.15, shininess: 12}
 meshes:
-  teapot: {file: ../../shared/data/teapot/teapot.obj}
+  teapot: {file: luxel:teapot.obj, weld: true}
   table: {primitive: plane, width: 40, depth: 40, segments: 20}
 nodes:
   - {name: table, mesh: table, material: table}

@@ -2,8 +2,8 @@
 #
 # What it teaches:
 #   - A texture from an image file, named once under `textures:` and used by a material
-#     (`texture: spot`); the path is relative to this scene file, like a mesh's, so
-#     Keenan Crane's Spot and its painted texture are read from the shared data.
+#     (`texture: spot`); `file: luxel:NAME` names a file that ships with luxel, like a
+#     mesh's, so Keenan Crane's Spot and its painted texture render wherever luxel is.
 #   - The mesh carries the (u, v) of every corner (OBJ `vt`, "f v/vt"), which map the
 #     1024 x 1024 image onto the cow; v = 0 is the image's bottom row (OpenGL).
 #   - Modulate: the texel colour multiplies ka and kd, so the material's diffuse is
@@ -31,12 +31,12 @@ lights:
   - {type: point, position: [-2.5, 3.5, 4.5], intensity: [6.5, 6.0, 5.2], d0: 1}    # warm key
   - {type: point, position: [3, 2.5, -3.5], intensity: [2.4, 3.0, 4.4], d0: 1}     # cool rim
 textures:
-  spot: {file: ../../shared/data/spot/spot_texture.png}
+  spot: {file: luxel:spot_texture.png}
 materials:
   hide: {diffuse: 1, specular: 0.25, shininess: 40, texture: spot}
   ground: {diffuse: [0.42, 0.5, 0.34], specular: 0.05, shininess: 8}
 meshes:
-  spot: {file: ../../shared/data/spot/spot_triangulated.obj}
+  spot: {file: luxel:spot_triangulated.obj}
   ground: {primitive: plane, width: 30, depth: 30, segments: 10}
 nodes:
   # Spot's hooves are at y = -0.737: the ground is put there.

@@ -14,9 +14,10 @@ Phong shading. docs/gallery.md shows each picture above the `luxel render` comma
 make its panels and the scene file's text. The PNGs are written atomically
 (`luxel.image.save_image`).
 
-Data-backed examples (bunny, teapot, Spot the cow) read ../shared/data through paths
-relative to the scene file; if that folder is missing the script stops with the scene
-file's own error.
+The data-backed examples (bunny, teapot, Spot the cow) read small models that ship with
+luxel (`file: luxel:NAME`, luxel.data), so they render from any clone. An example that
+reads a large model from ../shared/data (by a path relative to the scene file) stops the
+script with the scene file's own error when that folder is missing.
 """
 
 import argparse
@@ -166,8 +167,9 @@ def page(files):
         "panels: `shading_modes.yaml` once per shading mode, and the ray-tracing examples "
         "rasterized and ray traced (`--renderer raytrace`, 4 samples a pixel) side by side. "
         "Under each picture are the commands that render its panels. The bunny, the teapot "
-        "and Spot the cow read their meshes and textures from `../shared/data` by paths "
-        "relative to the scene file.",
+        "and Spot the cow are small models that ship with luxel (`luxel.data`), named "
+        "`file: luxel:NAME` in the scene files, so every example renders from a clone "
+        "anywhere or an installed wheel.",
         "",
         "The scene file format is described in the docstring of "
         "[`luxel/scene/files.py`](../src/luxel/scene/files.py); `luxel info FILE` prints "

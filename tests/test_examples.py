@@ -2,8 +2,10 @@
 passes `luxel info`; docs/gallery.md is up to date with them.
 
 The tests are parametrized over examples/*.yaml, so a new example is tested as soon as it
-is added. Examples whose meshes or textures come from ../shared/data (the bunny, the
-teapot, Spot the cow) are skipped, saying so, when that folder is not there.
+is added. The rule for data (README, "Data"): small meshes and textures ship in luxel.data
+and examples name them `file: luxel:NAME`, so they render from a clone anywhere and from
+an installed wheel; a large model is read from ../shared/data by a path relative to the
+scene file, and an example that needs it is skipped, saying so, when it is absent.
 """
 
 import importlib.util
@@ -33,13 +35,24 @@ def test_there_are_examples():
             "texture_filters", "glass_sphere", "mirror_sphere", "bunny_shadows"} <= names
 
 
-def _data_files(path, section="meshes"):
-    """The files a scene file reads in `section` (meshes or textures), resolved against
-    its folder."""
+# ../shared/data: beside the repository (or beside a folder above it, as for a worktree).
+SHARED = next((p / "shared" / "data" for p in ROOT.parents
+               if (p / "shared" / "data" / "README.md").is_file()), ROOT.parent / "shared" / "data")
+BIG = 1_000_000          # bytes: a file this large is read from ../shared/data, not shipped
+
+
+def _entries(path, section):
+    """The `file:` values of a scene file's `section` (meshes or textures)."""
     data = yaml.safe_load(path.read_text(encoding="utf-8")) or {}
-    entries = data.get(section) or {}
-    return [(path.parent / m["file"]).resolve() for m in entries.values()
+    return [m["file"] for m in (data.get(section) or {}).values()
             if isinstance(m, dict) and "file" in m]
+
+
+def _data_files(path, section="meshes"):
+    """The files a scene file reads in `section` (meshes or textures): `luxel:NAME` from
+    luxel.data, any other name resolved against the scene file's folder."""
+    return [lx.data.resolve(name) or (path.parent / name).resolve()
+            for name in _entries(path, section)]
 
 
 def _mesh_files(path):
@@ -50,7 +63,7 @@ def _needs_data(path):
     missing = [f for f in _mesh_files(path) + _data_files(path, "textures") if not f.exists()]
     if missing:
         pytest.skip(f"{path.name} reads {missing[0]}, which is not present "
-                    f"(the shared data folder ../shared/data is missing)")
+                    f"(the large models are read from ../shared/data beside the repository)")
 
 
 @lru_cache(maxsize=None)
@@ -156,15 +169,67 @@ def test_example_has_a_header_saying_what_it_teaches(path):
 
 @pytest.mark.parametrize("path", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 def test_data_is_referenced_not_copied(path):
-    for f in _mesh_files(path):
-        assert ROOT not in f.parents, f"{path.name} reads {f} inside the repository"
-    data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    for m in (data.get("meshes") or {}).values():
-        if "file" in m:
-            assert not Path(m["file"]).is_absolute(), "use a path relative to the scene file"
+    """Small assets ship in luxel.data (`luxel:NAME`); only a large model is read from
+    outside the repository (../shared/data), by a path relative to the scene file."""
+    for section in ("meshes", "textures"):
+        for name in _entries(path, section):
+            if name.startswith(lx.data.SCHEME):
+                assert lx.data.resolve(name).is_file(), name
+                continue
+            assert not Path(name).is_absolute(), "use a path relative to the scene file"
+            f = (path.parent / name).resolve()
+            assert ROOT not in f.parents, f"{path.name} reads {f} inside the repository"
+            if f.exists():
+                assert f.stat().st_size > BIG, \
+                    f"{path.name} reads the small file {f}: ship it in luxel.data (luxel:NAME)"
     copies = [p for p in (ROOT / "examples").iterdir() if p.suffix.lower() in
-              (".ply", ".obj", ".stl", ".off", ".gltf", ".glb")]
+              (".ply", ".obj", ".stl", ".off", ".gltf", ".glb", ".png", ".jpg")]
     assert copies == []
+
+
+def test_the_shipped_data_is_small_and_each_file_has_its_origin():
+    """luxel.data: a few MB in all; each asset is byte for byte the file its README names
+    (sha256), and those of ../shared/data when it is there."""
+    import hashlib
+
+    folder = lx.data.FOLDER
+    total = sum(p.stat().st_size for p in folder.iterdir() if p.is_file())
+    assert total < 4_000_000
+    readme = (folder / "README.md").read_text(encoding="utf-8")
+    shared = (SHARED / "README.md").read_text(encoding="utf-8") if SHARED.is_dir() else ""
+    names = lx.data.names()
+    assert {"teapot.obj", "spot_triangulated.obj", "spot_texture.png", "bun_zipper_res2.ply",
+            "chessboard_RGB.png", "astronaut.png"} <= set(names)
+    for name in names + ["spot_README.txt", "bunny_README.stanford.txt"]:
+        digest = hashlib.sha256((folder / name).read_bytes()).hexdigest()
+        row = [line for line in readme.splitlines() if line.startswith(f"| `{name}` |")]
+        assert len(row) == 1 and f"`{digest}`" in row[0], name
+        if shared:
+            assert f"`{digest}`" in shared, f"{name} is not byte for byte a file of ../shared/data"
+
+
+def test_an_unknown_shipped_name_is_one_error_naming_what_there_is(tmp_path):
+    with pytest.raises(lx.LuxelError, match=r"no file 'tepot.obj'.*did you mean 'teapot.obj'.*"
+                       r"available: .*spot_texture.png"):
+        lx.data.path("tepot.obj")
+    with pytest.raises(lx.LuxelError, match="available"):
+        lx.data.path("../errors.py")                       # a bare name only
+    scene = tmp_path / "s.yaml"
+    scene.write_text("meshes:\n  t: {file: luxel:tepot.obj}\nnodes:\n  - {mesh: t}\n")
+    with pytest.raises(lx.LuxelError) as e:
+        lx.Scene.from_file(scene)
+    assert str(e.value).startswith(f"{scene}:2:") and "meshes.t.file" in str(e.value)
+    assert "did you mean 'teapot.obj'" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_shipped_names_survive_a_round_trip(tmp_path):
+    scene = lx.Scene.from_file(ROOT / "examples" / "textured_cow.yaml")
+    (tmp_path / "deep").mkdir()
+    scene.to_file(tmp_path / "deep" / "cow.yaml")
+    text = (tmp_path / "deep" / "cow.yaml").read_text()
+    assert "file: luxel:spot_triangulated.obj" in text and "file: luxel:spot_texture.png" in text
+    again = lx.Scene.from_file(tmp_path / "deep" / "cow.yaml")
+    np.testing.assert_array_equal(again.flatten().positions, scene.flatten().positions)
 
 
 def test_shading_modes_has_a_coarse_and_a_fine_sphere():

@@ -1,13 +1,15 @@
 """Mesh import (luxel.geometry.io / Mesh.load) and Mesh.source.
 
-Real models are read where they live, in shared/data beside the repository
-(never copied in); the synthetic files are written into tmp_path.
+The small real models ship with luxel (luxel.data); the others are read where they
+live, in shared/data beside the repository, and their tests skip when it is absent. The
+synthetic files are written into tmp_path.
 """
 
 from __future__ import annotations
 
 import base64
 import json
+import os
 import re
 import time
 from pathlib import Path
@@ -35,7 +37,8 @@ def _find_data() -> Path | None:
 
 DATA = _find_data()
 needs_data = pytest.mark.skipif(
-    DATA is None, reason="shared/data (the real test models) not found beside the repository"
+    DATA is None, reason="../shared/data (the models that do not ship in luxel.data: the "
+    "dragon, Suzanne, the cube) not found beside the repository"
 )
 
 
@@ -96,9 +99,8 @@ def sorted_rows(a: np.ndarray) -> np.ndarray:
 
 
 # ---------------------------------------------------------------- real files
-@needs_data
 def test_bunny_res4_ply():
-    path = DATA / "bunny" / "bun_zipper_res4.ply"
+    path = lx.data.path("bun_zipper_res4.ply")                  # ships with luxel
     m = lx.Mesh.load(path)
     assert m.triangle_count == 948
     assert m.vertex_count == 453
@@ -113,9 +115,8 @@ def test_bunny_res4_ply():
     assert signed_volume(m) > 0.0
 
 
-@needs_data
 def test_teapot_obj():
-    m = lx.Mesh.load(str(DATA / "teapot" / "teapot.obj"))
+    m = lx.Mesh.load(str(lx.data.path("teapot.obj")))
     assert (m.triangle_count, m.vertex_count) == (6320, 3644)
     assert m.uvs is None
     assert_unit_normals(m)
@@ -147,9 +148,8 @@ def test_suzanne_quads_triangulated_and_file_normals_used():
     assert_outward(m, min_agreement=0.99)
 
 
-@needs_data
 def test_spot_uvs_and_faces_consistent():
-    path = DATA / "spot" / "spot_triangulated.obj"
+    path = lx.data.path("spot_triangulated.obj")
     m = lx.Mesh.load(path)
     assert m.triangle_count == 5856
     assert m.vertex_count == 3225                       # split at UV seams (2,930 positions)
@@ -546,3 +546,226 @@ def test_primitive_source(make, kwargs, expected):
     again = getattr(primitives, m.source["primitive"])(**params)
     np.testing.assert_array_equal(again.positions, m.positions)
     np.testing.assert_array_equal(again.faces, m.faces)
+
+
+# ------------------------------------------------- files as users have them
+def _polygon_area(points):
+    """Area of a planar polygon (n, 3) from Newell's normal: |sum p_i x p_i+1| / 2."""
+    return float(np.linalg.norm(np.cross(points, np.roll(points, -1, axis=0)).sum(axis=0)) / 2)
+
+
+def _cross(mesh):
+    p = mesh.positions[mesh.faces]
+    return np.cross(p[:, 1] - p[:, 0], p[:, 2] - p[:, 0])
+
+
+# An arrow-shaped concave heptagon in the plane z = 0 (a fan from corner 0 leaves it),
+# and the same one tilted out of the xy plane, so the ear clipping is in its own plane.
+ARROW = np.array([[0, 0, 0], [4, 0, 0], [4, 3, 0], [2, 1, 0], [1, 3, 0], [0.5, 1, 0],
+                  [0, 3, 0]], dtype=float)
+
+
+def _tilted(points):
+    R = lx.transforms.rotate(0.7, (1, 2, 0.5))[:3, :3]
+    return points @ R.T + (1.0, -2.0, 0.5)
+
+
+def _inside(polygon, points):
+    """Even-odd rule: which 2D `points` (m, 2) lie inside `polygon` (n, 2)."""
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    x, y = points[:, :1], points[:, 1:]
+    crosses = ((a[:, 1] > y) != (b[:, 1] > y)) & (
+        x < a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1] + 1e-300))
+    return crosses.sum(axis=1) % 2 == 1
+
+
+def _ngon_files(tmp_path, points):
+    """The polygon and a triangle over three more vertices, as OBJ, OFF and ASCII PLY;
+    then the polygon alone (a PLY of n-gons only is read by another path), binary too."""
+    import struct
+    n = len(points)
+    points = np.vstack([points, [[10, 10, 10], [11, 10, 10], [10, 11, 10]]])
+    poly = " ".join(str(i) for i in range(n))
+    coords = "".join(f"{x:.17g} {y:.17g} {z:.17g}\n" for x, y, z in points)
+    files = []
+    for alone in (False, True):
+        tag, faces = ("_alone", 1) if alone else ("", 2)
+        tri = "" if alone else f"3 {n} {n + 1} {n + 2}\n"
+        obj = tmp_path / f"ngon{tag}.obj"
+        obj.write_text("".join("v " + line for line in coords.splitlines(True))
+                       + "f " + " ".join(str(i + 1) for i in range(n)) + "\n"
+                       + ("" if alone else f"f {n + 1} {n + 2} {n + 3}\n"))
+        off = tmp_path / f"ngon{tag}.off"
+        off.write_text(f"OFF\n# a comment\n{n + 3} {faces} 0\n" + coords + f"{n} {poly}\n" + tri)
+        header = ("ply\nformat {} 1.0\nelement vertex %d\nproperty double x\nproperty double y\n"
+                  "property double z\nelement face %d\nproperty list uchar int vertex_indices\n"
+                  "end_header\n") % (n + 3, faces)
+        ply = tmp_path / f"ngon{tag}.ply"
+        ply.write_text(header.format("ascii") + coords + f"{n} {poly}\n" + tri)
+        files += [obj, off, ply]
+        if alone:          # (trimesh 5.2 reads no binary PLY whose faces differ in size)
+            binary = tmp_path / "ngon_alone_binary.ply"
+            binary.write_bytes(header.format("binary_little_endian").encode()
+                               + b"".join(struct.pack("<3d", *p) for p in points)
+                               + struct.pack(f"<B{n}i", n, *range(n)))
+            files.append(binary)
+    return files
+
+
+@pytest.mark.parametrize("points", [ARROW, _tilted(ARROW)], ids=["flat", "tilted"])
+def test_concave_ngons_are_ear_clipped_in_every_format(tmp_path, points):
+    """OBJ, OFF and PLY (ASCII and binary) n-gons: the triangles cover the polygon exactly
+    (their areas add up to its area; a fan's do not, some fall outside), each lies
+    inside it, and they keep its winding; the file's other triangle stays as it is."""
+    n = len(points)
+    area = _polygon_area(points)
+    normal = np.cross(points, np.roll(points, -1, axis=0)).sum(axis=0)
+    fan = lx.Mesh(points, [[0, k, k + 1] for k in range(1, n - 1)])
+    assert np.linalg.norm(_cross(fan), axis=1).sum() / 2 > area + 0.5   # a fan leaves it
+    R = np.linalg.svd(points - points.mean(0))[2][:2]                   # the polygon's plane
+    outline = (points - points.mean(0)) @ R.T
+    for path in _ngon_files(tmp_path, points):
+        m = lx.Mesh.load(path)
+        ours = (m.faces < n).all(axis=1)
+        assert ours.sum() == n - 2, path.name
+        assert (~ours).sum() == (0 if "alone" in path.name else 1), path.name
+        cross = _cross(m)[ours]
+        np.testing.assert_allclose(np.linalg.norm(cross, axis=1).sum() / 2, area,
+                                   rtol=1e-9, err_msg=path.name)
+        assert (cross @ normal > 0).all(), f"{path.name}: winding kept"
+        centroids = (m.positions[m.faces[ours]].mean(axis=1) - points.mean(0)) @ R.T
+        assert _inside(outline, centroids).all(), f"{path.name}: a triangle outside"
+    assert not _inside(outline, (fan.positions[fan.faces].mean(axis=1) - points.mean(0)) @ R.T).all()
+
+
+def test_a_non_planar_quad_keeps_its_own_diagonal(tmp_path):
+    """A quad is split from its first corner to its third, as written, even when the
+    other diagonal would be shorter or it is bent: (0, 1, 2), (0, 2, 3)."""
+    quad = np.array([[0, 0, 0], [1, 0, 0.4], [1.1, 1, 0], [0, 1, 0.4]])
+    for name, text in [("q.obj", "".join(f"v {x} {y} {z}\n" for x, y, z in quad) + "f 1 2 3 4\n"),
+                       ("q.off", "OFF\n4 1 0\n" + "".join(f"{x} {y} {z}\n" for x, y, z in quad)
+                        + "4 0 1 2 3\n")]:
+        (tmp_path / name).write_text(text)
+        m = lx.Mesh.load(tmp_path / name)
+        # each triangle as its corners from the smallest (trimesh writes (2, 3, 0))
+        assert sorted(tuple(np.roll(f, -int(np.argmin(f)))) for f in m.faces.tolist()) == \
+            [(0, 1, 2), (0, 2, 3)], name
+    from luxel.geometry.polygons import ear_clip
+    assert ear_clip(quad).tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+def test_obj_ngon_keeps_its_uvs_and_negative_indices(tmp_path):
+    """The ear-clipped triangles take each corner's own v/vt token, so UVs follow; a
+    negative (relative) index counts back from the vertices read so far."""
+    v = "".join(f"v {x} {y} {z}\nvt {x / 4} {y / 3}\n" for x, y, z in ARROW)
+    path = tmp_path / "uv.obj"
+    path.write_text("v 9 9 9\n" + v + "f " + " ".join(f"{k - 7}/{k + 1}" for k in range(7)) + "\n")
+    m = lx.Mesh.load(path)
+    assert m.triangle_count == 5
+    np.testing.assert_allclose(m.uvs, m.positions[:, :2] / (4, 3))
+    np.testing.assert_allclose(np.linalg.norm(_cross(m), axis=1).sum() / 2, _polygon_area(ARROW))
+
+
+def test_obj_in_latin1_loads(tmp_path):
+    """An older exporter's Latin-1 comment and material name (not UTF-8) never refuse a
+    mesh."""
+    path = tmp_path / "old.obj"
+    path.write_bytes("# export\xe9 par Caf\xe9 3D\nmtllib old.mtl\nusemtl b\xe9ton\n"
+                     "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".encode("latin-1"))
+    (tmp_path / "old.mtl").write_bytes("newmtl b\xe9ton\nKd 0.25 0.5 0.75\n".encode("latin-1"))
+    with pytest.raises(UnicodeDecodeError):
+        path.read_bytes().decode("utf-8")                  # really not UTF-8
+    m = lx.Mesh.load(path)
+    assert (m.triangle_count, m.vertex_count) == (1, 3)
+    np.testing.assert_array_equal(m.positions, [[0, 0, 0], [1, 0, 0], [0, 1, 0]])
+
+
+@pytest.mark.parametrize("face, line", [("f 0 2 3", 5), ("f 1/1 2/0 3/1", 6)])
+def test_obj_index_zero_is_an_error_with_file_and_line(tmp_path, face, line):
+    path = tmp_path / "zero.obj"
+    extra = "" if line == 5 else "vt 0 0\n"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\n" + extra + "# the next face counts from 0\n" + face + "\n")
+    with pytest.raises(LuxelError) as e:
+        lx.Mesh.load(path)
+    msg = one_line_error(e)
+    assert msg == f"{path}:{line}: face {face!r} has index 0 (OBJ indices start at 1)"
+    path.write_text("".join(f"v {k} 1 0\n" for k in range(10)) + "f 10 2 3\n")
+    m = lx.Mesh.load(path)                                                # 10 is not 0
+    np.testing.assert_array_equal(m.positions[m.faces[0]], [[9, 1, 0], [1, 1, 0], [2, 1, 0]])
+
+
+def test_ply_face_count_that_disagrees_with_its_indices_is_refused(tmp_path):
+    header = ("ply\nformat ascii 1.0\ncomment a list count of 1,000,000\nelement vertex 3\n"
+              "property float x\nproperty float y\nproperty float z\nelement face 2\n"
+              "property list uchar int vertex_indices\nend_header\n")
+    path = tmp_path / "count.ply"
+    path.write_text(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n1000000 0 1 2\n")
+    with pytest.raises(LuxelError) as e:
+        lx.Mesh.load(path)
+    assert one_line_error(e) == f"{path}:15: face 1 says it has 1000000 corners but lists 3"
+    path.write_text(header + "0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 2 1 0\n")
+    assert lx.Mesh.load(path).triangle_count == 2
+
+
+@pytest.mark.parametrize("digit", ["\u0661", "\uff11", "\u00b2", "\u0967"])
+def test_stl_with_a_non_ascii_digit_is_one_line_and_no_traceback(tmp_path, capfd, digit):
+    path = tmp_path / "digit.stl"
+    path.write_text("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                    f"vertex 0 1{digit} 0\nendloop\nendfacet\nendsolid t\n", encoding="utf-8")
+    with pytest.raises(LuxelError) as e:
+        lx.Mesh.load(path)
+    assert one_line_error(e).startswith(f"{path}: not a valid STL file (")
+    out, err = capfd.readouterr()
+    assert "Traceback" not in out + err and err == ""
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="no FIFOs on this system")
+def test_a_fifo_is_refused_without_opening_it(tmp_path):
+    """A FIFO named as a texture or a mesh is refused as not a regular file; opening it
+    would wait for a writer forever."""
+    for name in ("pipe.png", "pipe.obj"):
+        os.mkfifo(tmp_path / name)
+    with pytest.raises(LuxelError, match=r"pipe.png: not a regular file$"):
+        lx.Texture.load(tmp_path / "pipe.png")
+    with pytest.raises(LuxelError, match=r"pipe.obj: not a regular file$"):
+        lx.Mesh.load(tmp_path / "pipe.obj")
+    scene = tmp_path / "s.yaml"
+    scene.write_text("textures:\n  t: {file: pipe.png}\nmaterials:\n  m: {texture: t}\n")
+    with pytest.raises(LuxelError) as e:
+        lx.Scene.from_file(scene)
+    assert one_line_error(e).startswith(f"{scene}:2:") and "not a regular file" in str(e.value)
+
+
+def test_weld_makes_the_teapots_seams_smooth(tmp_path):
+    """The teapot repeats positions along its patch seams: each copy gets its own normal
+    (a visible seam) unless welded, when copies at one position share one normal. That
+    normal is the area-weighted one of the welded mesh (trimesh merges the vertices
+    independently), and the vertices themselves are left as they are."""
+    path = lx.data.path("teapot.obj")
+    split, welded = lx.Mesh.load(path), lx.Mesh.load(path, weld=True)
+    np.testing.assert_array_equal(welded.positions, split.positions)
+    np.testing.assert_array_equal(welded.faces, split.faces)
+    assert welded.source == {"file": str(path), "weld": True}
+    _, first, inverse = np.unique(split.positions, axis=0, return_index=True, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    seam = np.bincount(inverse)[inverse] > 1
+    assert seam.sum() > 400                                      # vertices along the seams
+    gap = np.einsum("ij,ij->i", split.normals, split.normals[first][inverse])
+    assert gap[seam].min() < 0.9                                 # the two sides disagree
+    agree = np.einsum("ij,ij->i", welded.normals, welded.normals[first][inverse])
+    np.testing.assert_allclose(agree, 1.0, atol=1e-12)           # both sides of a seam: one
+    merged = trimesh.Trimesh(split.positions, split.faces, process=False)
+    merged.merge_vertices(merge_tex=True, merge_norm=True)
+    ref = lx.Mesh(merged.vertices, merged.faces).normals           # luxel's weighting
+    mapped = ref[merged.kdtree.query(split.positions)[1]]
+    np.testing.assert_allclose(welded.normals, mapped, atol=1e-9)
+    # Off the seams nothing changes.
+    np.testing.assert_allclose(welded.normals[~seam], split.normals[~seam], atol=1e-12)
+    # and a scene file asks for it with `weld: true`, written back so
+    scene = tmp_path / "t.yaml"
+    scene.write_text("meshes:\n  t: {file: luxel:teapot.obj, weld: true}\nnodes:\n  - {mesh: t}\n")
+    s = lx.Scene.from_file(scene)
+    np.testing.assert_array_equal(s.root.children[0].mesh.normals, welded.normals)
+    s.to_file(tmp_path / "again.yaml")
+    assert "file: luxel:teapot.obj" in (tmp_path / "again.yaml").read_text()
+    assert "weld: true" in (tmp_path / "again.yaml").read_text()

@@ -14,9 +14,8 @@ from luxel import transforms as T
 
 from pathlib import Path
 
-# ../shared/data beside the repository root (SPEC's data folder; never copied here).
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
-BUNNY = str(DATA / "bunny" / "bun_zipper_res4.ply")
+# A small model that ships with luxel (luxel.data), so these run from a clone anywhere.
+BUNNY = str(lx.data.path("bun_zipper_res4.ply"))
 
 
 def write(tmp_path, text, name="scene.yaml"):

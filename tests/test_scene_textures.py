@@ -12,12 +12,10 @@ from PIL import Image
 
 import luxel as lx
 
-from pathlib import Path
 
-# ../shared/data beside the repository root (never copied here).
-SPOT = str(Path(__file__).resolve().parents[2] / "shared" / "data" / "spot")
-SPOT_MESH = f"{SPOT}/spot_triangulated.obj"
-SPOT_TEXTURE = f"{SPOT}/spot_texture.png"
+# Spot ships with luxel (luxel.data), so these run from a clone anywhere.
+SPOT_MESH = str(lx.data.path("spot_triangulated.obj"))
+SPOT_TEXTURE = str(lx.data.path("spot_texture.png"))
 
 
 def write(tmp_path, text, name="scene.yaml"):

@@ -24,7 +24,7 @@ invalidate_stale_kernels()  # before any kernel runs: Numba loads cached code la
 _collecting = _gc.isenabled()
 _gc.disable()
 try:
-    from . import transforms
+    from . import data, transforms
     from .errors import LuxelError
     from .geometry import Mesh, primitives
     from .image import Frame
@@ -54,5 +54,5 @@ def show(scene, camera=None, width=640, height=480, **render_options):
 __all__ = [
     "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light", "LuxelError",
     "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene", "SpotLight",
-    "Texture", "primitives", "render", "show", "transforms",
+    "Texture", "data", "primitives", "render", "show", "transforms",
 ]

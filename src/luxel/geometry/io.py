@@ -5,10 +5,24 @@
 - Parsing is trimesh's (``trimesh.load_scene(path, process=False)``), so
   nothing is merged, reordered beyond what the format needs, or removed:
   duplicate and zero-area faces of real scans survive (the rasterizer skips
-  zero-area faces). trimesh splits polygons (OBJ, PLY, OFF quads and n-gons)
-  into triangles and splits OBJ vertices at UV and normal seams (``v/vt/vn``
-  corners become separate vertices where they differ), rewriting the faces to
-  match.
+  zero-area faces). trimesh splits OBJ vertices at UV and normal seams
+  (``v/vt/vn`` corners become separate vertices where they differ), rewriting
+  the faces to match.
+- Polygons: a quad is split along its own diagonal (corners 0-2), a face with
+  more corners is ear-clipped in its own plane (`luxel.geometry.polygons`),
+  never fanned: trimesh fans them, so luxel takes the polygons before it does
+  (OBJ and OFF text, whose n-gon lines become triangle lines; PLY's raw face
+  lists, which trimesh keeps in ``metadata["_ply_raw"]``).
+- Text (OBJ, MTL, OFF, ASCII STL and PLY headers) is UTF-8, or Latin-1 when it
+  is not valid UTF-8 (older exporters' comments and material names): an
+  encoding never refuses a file.
+- Checked before trimesh sees them: an OBJ face index 0 (OBJ counts from 1),
+  reported with its line; an ASCII PLY face whose corner count disagrees with
+  the indices on its line.
+- ``weld=True``: normals computed from positions welded where they are equal,
+  so faces that meet at a seam of split vertices (the Utah teapot's patch
+  borders, UV seams) share one smooth normal there. The vertices themselves
+  stay as they are (their UVs differ); stored normals are kept.
 - A file holding several geometries (glTF nodes and primitives, OBJ groups
   by material) becomes one Mesh: each geometry instance is moved by its
   scene-graph transform (positions by M, normals by the inverse transpose,
@@ -29,26 +43,33 @@
   geometries of a file have UVs, the others get (0, 0). glTF UVs are only
   read by trimesh for primitives that have a material.
 - ``name`` is the file's stem and ``source`` is ``{"file": path}``, the path
-  as given (converted to str).
+  as given (converted to str), with ``"weld": True`` when welded.
 
 Every problem raises `LuxelError` with one line that starts with the path:
 missing file, directory, unknown extension, a file trimesh cannot parse, a
-file with no triangles, NaN/inf coordinates, out-of-range face indices.
-trimesh is imported on first use, so ``import luxel`` stays fast.
+file with no triangles, NaN/inf coordinates, out-of-range face indices; a
+FIFO, device or other non-regular file is refused before it is opened.
+trimesh is imported on first use, so ``import luxel`` stays fast. (trimesh's
+own log records, tracebacks included, are kept off the terminal while it
+parses: the LuxelError says what went wrong.)
 """
 
 from __future__ import annotations
 
+import io
 import json
+import logging
 import os
 import re
 import warnings
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 from luxel.errors import LuxelError
 from luxel.geometry.mesh import Mesh
+from luxel.geometry.polygons import ear_clip, triangulate
 
 __all__ = ["load_mesh", "SUPPORTED_EXTENSIONS"]
 
@@ -60,17 +81,31 @@ _FORMAT_NAMES = {".obj": "OBJ", ".ply": "PLY", ".stl": "STL", ".off": "OFF",
 _MAX_REASON = 160
 
 
-def load_mesh(path) -> Mesh:
+def load_mesh(path, weld=False) -> Mesh:
     """Load the mesh file at `path` (str or os.PathLike) as one `Mesh`.
 
     The format is chosen by the extension: .obj, .ply, .stl, .off, .gltf,
-    .glb. See the module docstring for what is read and how. Raises
-    LuxelError (one line, starting with the path) on any problem.
+    .glb. ``weld=True`` computes normals over positions welded where equal (see
+    the module docstring). Raises LuxelError (one line, starting with the path)
+    on any problem.
     """
+    label, file, parts = load_parts(path, weld=weld)
+    meshes = [mesh for _, mesh, _ in parts]
+    mesh = meshes[0] if len(meshes) == 1 else _concatenate(meshes)
+    mesh.name = file.stem
+    mesh.source = {"file": label, "weld": True} if weld else {"file": label}
+    return mesh
+
+
+def load_parts(path, weld=False, materials=False):
+    """(label, Path, [(node name, Mesh, trimesh geometry)]): every triangle geometry of
+    the file as a Mesh in the file's world space (moved by its scene-graph transform), in
+    the scene graph's order. ``materials=True`` also reads the file's materials (OBJ's
+    MTL and its images, glTF's), which trimesh keeps in ``geometry.visual.material``."""
     label, file = _check_path(path)
     ext = file.suffix.lower()
     fmt = _FORMAT_NAMES[ext]
-    scene = _read_scene(label, file, ext, fmt)
+    scene = _read_scene(label, file, ext, fmt, materials)
     trimesh = _trimesh()
 
     parts = []                                       # [(node, transform, geometry)]
@@ -90,17 +125,14 @@ def load_mesh(path) -> Mesh:
     for node, transform, geometry in parts:
         where = f"{label}: node {node!r}: " if len(parts) > 1 else f"{label}: "
         try:
-            mesh = _to_mesh(geometry, trimesh)
+            faces = _ply_polygon_faces(geometry) if ext == ".ply" else None
+            mesh = _to_mesh(geometry, trimesh, faces, weld)
             if not np.array_equal(transform, np.eye(4)):
                 mesh = mesh.transformed(transform)
         except LuxelError as e:
             raise LuxelError(where + _strip_prefix(str(e))) from None
-        meshes.append(mesh)
-
-    mesh = meshes[0] if len(meshes) == 1 else _concatenate(meshes)
-    mesh.name = file.stem
-    mesh.source = {"file": label}
-    return mesh
+        meshes.append((node, mesh, geometry))
+    return label, file, meshes
 
 
 # ------------------------------------------------------------------ helpers
@@ -147,7 +179,54 @@ def _trimesh():
     return trimesh
 
 
-def _read_scene(label: str, file: Path, ext: str, fmt: str):
+def decode_text(data: bytes) -> str:
+    """A text file's bytes as str: UTF-8 (a byte-order mark dropped), else Latin-1, which
+    decodes any bytes (the usual encoding of older exporters' comments and names)."""
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
+
+
+class _Resolver:
+    """trimesh's FilePathResolver, with the text files it hands trimesh (an OBJ's MTL)
+    decoded as `decode_text` does; made on first use (trimesh is imported lazily)."""
+
+    _cls = None
+
+    @classmethod
+    def make(cls, file):
+        if cls._cls is None:
+            base = _trimesh().resolvers.FilePathResolver
+
+            class Resolver(base):
+                def get(self, name):
+                    data = super().get(name)
+                    if str(name).lower().endswith(".mtl") and isinstance(data, bytes):
+                        data = decode_text(data).encode("utf-8")
+                    return data
+
+            cls._cls = Resolver
+        return cls._cls(str(file))
+
+
+@contextmanager
+def _quiet_trimesh():
+    """trimesh logs parse failures with their traceback (``log.warning(...,
+    exc_info=True)``); with no handler configured Python prints those on stderr. A
+    NullHandler on its logger while it parses keeps them off the terminal."""
+    logger = logging.getLogger("trimesh")
+    handler = logging.NullHandler()
+    logger.addHandler(handler)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            yield
+    finally:
+        logger.removeHandler(handler)
+
+
+def _read_scene(label: str, file: Path, ext: str, fmt: str, materials: bool = False):
     """trimesh's Scene for the file, or LuxelError naming what went wrong."""
     trimesh = _trimesh()
     if ext == ".gltf":
@@ -162,16 +241,203 @@ def _read_scene(label: str, file: Path, ext: str, fmt: str):
                 f"{label}: not a valid glTF file (not JSON: {e.msg} at line {e.lineno})"
             ) from None
     kwargs = {"process": False}
-    if ext == ".obj":
-        # luxel's materials come from the scene, not from .mtl files; OBJ UVs
-        # are kept without them.
+    source = str(file)
+    if ext in (".obj", ".off"):
+        # luxel reads the text itself first (encoding, checks, n-gons) and hands
+        # trimesh the result; the resolver finds what an OBJ refers to (its MTL).
+        text = decode_text(_read_bytes(label, file))
+        text = _obj_text(label, text) if ext == ".obj" else _off_text(text)
+        source = io.BytesIO(text.encode("utf-8"))
+        kwargs["resolver"] = _Resolver.make(file)
+    if ext == ".obj" and not materials:
+        # Mesh.load takes its materials from the scene, not from .mtl files;
+        # OBJ UVs are kept without them.
         kwargs["skip_materials"] = True
+    if ext == ".ply":
+        _check_ply_lists(label, file)
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            return trimesh.load_scene(str(file), file_type=ext[1:], **kwargs)
+        with _quiet_trimesh():
+            return trimesh.load_scene(source, file_type=ext[1:], **kwargs)
     except Exception as e:       # trimesh raises anything from KeyError to IndexError
         raise LuxelError(f"{label}: not a valid {fmt} file ({_reason(e, ext)})") from None
+
+
+def _read_bytes(label, file):
+    try:
+        return file.read_bytes()
+    except OSError as e:
+        raise LuxelError(f"{label}: cannot read ({e.strerror or type(e).__name__})") from None
+
+
+# OBJ: a face line with an index 0 (of v, vt or vn); a face line with five or more
+# corners; a vertex line's three coordinates.
+_OBJ_ZERO = re.compile(r"^f[ \t](?:[^\n]*?[ \t/])?0(?=[ \t/]|$)", re.M)
+_OBJ_NGON = re.compile(r"^f((?:[ \t]+[^ \t\n]+){5,})[ \t]*$", re.M)
+_OBJ_VERTEX = re.compile(r"^v[ \t]+([^ \t\n]+)[ \t]+([^ \t\n]+)[ \t]+([^ \t\n]+)", re.M)
+
+
+def _obj_text(label: str, text: str) -> str:
+    """The OBJ text as trimesh should read it: an index 0 refused with its line, and
+    every face with five or more corners ear-clipped into triangle lines (trimesh
+    would fan it). Each corner keeps its own ``v/vt/vn`` token, so UVs and normals
+    follow."""
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
+    zero = _OBJ_ZERO.search(text)
+    if zero:
+        line = text.count("\n", 0, zero.start()) + 1
+        face = text[zero.start():].split("\n", 1)[0].strip()
+        face = face if len(face) <= 60 else face[:57] + "..."
+        raise LuxelError(f"{label}:{line}: face {face!r} has index 0 (OBJ indices start at 1)")
+    text = text.replace("\\\n", "")             # line continuations, as trimesh joins them
+    ngons = list(_OBJ_NGON.finditer(text))
+    if not ngons:
+        return text
+    rows = _OBJ_VERTEX.findall(text)
+    try:
+        positions = np.array(rows, dtype=np.float64).reshape(-1, 3)
+    except ValueError:
+        return text                             # trimesh will say what is wrong
+    starts = np.array([m.start() for m in _OBJ_VERTEX.finditer(text)], dtype=np.int64)
+    pieces, end = [], 0
+    for m in ngons:
+        tokens = m.group(1).split()
+        try:
+            index = np.array([int(t.split("/")[0]) for t in tokens], dtype=np.int64)
+        except ValueError:
+            continue
+        # OBJ counts from 1; a negative index counts back from the vertices read so far
+        index = np.where(index > 0, index - 1, np.searchsorted(starts, m.start()) + index)
+        if index.min() < 0 or index.max() >= len(positions):
+            continue                            # trimesh reports the bad index
+        triangles = ear_clip(positions[index])
+        pieces += [text[end:m.start()],
+                   "\n".join("f " + " ".join(tokens[k] for k in t) for t in triangles)]
+        end = m.end()
+    return "".join(pieces) + text[end:]
+
+
+def _off_text(text: str) -> str:
+    """The OFF text with every face of five or more corners ear-clipped into triangles
+    (trimesh would fan it), read the way trimesh reads it (comments stripped, the counts
+    after the OFF keyword); unchanged when there are none or it is not well-formed."""
+    lines = [line.split("#", 1)[0].strip() for line in text.splitlines()]
+    lines = [line for line in lines if line]
+    if not lines or lines[0].split()[0] not in ("OFF", "COFF"):
+        return text
+    rest = lines[0].split()[1:]
+    body = ([" ".join(rest)] if rest else []) + lines[1:]
+    try:
+        vertex_count, face_count = (int(x) for x in body[0].split()[:2])
+        vertices = np.array([line.split()[:3] for line in body[1:vertex_count + 1]],
+                            dtype=np.float64).reshape(vertex_count, 3)
+        faces = [line.split() for line in body[vertex_count + 1:vertex_count + 1 + face_count]]
+        polygons = [[int(x) for x in f[1:int(f[0]) + 1]] for f in faces]
+    except (ValueError, IndexError):
+        return text
+    if all(len(p) <= 4 for p in polygons):
+        return text
+    out = [lines[0].split()[0], ""]
+    kept = []
+    for f, poly in zip(faces, polygons):
+        if len(poly) <= 4 or min(poly) < 0 or max(poly) >= vertex_count:
+            kept.append(" ".join(f))
+        else:
+            kept += [f"3 {a} {b} {c}" for a, b, c in triangulate(vertices, [poly])]
+    out[1] = f"{vertex_count} {len(kept)} 0"
+    return "\n".join(out + body[1:vertex_count + 1] + kept + body[vertex_count + 1 + face_count:]) + "\n"
+
+
+def _ply_header(file: Path):
+    """(format, [(element name, count, [(property name, is_list)])], header line count)
+    of a PLY file, or None when the header cannot be read (trimesh will say why)."""
+    try:
+        with open(file, "rb") as f:
+            head = f.read(1 << 16)
+    except OSError:
+        return None
+    end = head.find(b"end_header")
+    if end < 0:
+        return None
+    lines = decode_text(head[:end]).splitlines()
+    fmt, elements = None, []
+    for line in lines:
+        words = line.split()
+        if words[:1] == ["format"] and len(words) > 1:
+            fmt = words[1]
+        elif words[:1] == ["element"] and len(words) > 2:
+            try:
+                elements.append((words[1], int(words[2]), []))
+            except ValueError:
+                return None
+        elif words[:1] == ["property"] and elements and len(words) > 2:
+            elements[-1][2].append((words[-1], words[1] == "list"))
+    return fmt, elements, len(lines) + 1
+
+
+def _check_ply_lists(label: str, file: Path):
+    """An ASCII PLY face whose list count disagrees with the values on its line is
+    refused (trimesh reads what is there and ignores the count). Binary PLY needs no
+    check: a wrong count there misreads the rest, which trimesh reports."""
+    header = _ply_header(file)
+    if header is None or header[0] != "ascii":
+        return
+    _, elements, header_lines = header
+    before = 0                                  # element lines before the faces
+    for name, count, props in elements:
+        if name == "face" and props and props[-1][1] and sum(p[1] for p in props) == 1:
+            break                               # one list, the last property: checkable
+        before += count
+    else:
+        return
+    scalars = len(props) - 1                    # values before the list's count
+    lines = decode_text(_read_bytes(label, file)).splitlines()
+    number = header_lines
+    seen = 0
+    for line in lines[header_lines:]:
+        number += 1
+        values = line.split()
+        if not values:
+            continue
+        seen += 1
+        if seen <= before:
+            continue
+        if seen > before + count:
+            return
+        try:
+            corners = int(values[scalars])
+        except (IndexError, ValueError):
+            return                              # trimesh will say what is wrong
+        if corners != len(values) - scalars - 1:
+            raise LuxelError(f"{label}:{number}: face {seen - before - 1} says it has "
+                             f"{corners} corners but lists {len(values) - scalars - 1}")
+
+
+def _ply_polygon_faces(geometry):
+    """A PLY geometry's faces re-triangulated from the file's own polygons when it has
+    faces of five or more corners (trimesh fans those), else None."""
+    raw = (getattr(geometry, "metadata", None) or {}).get("_ply_raw") or {}
+    data = (raw.get("face") or {}).get("data")
+    polygons = None
+    if isinstance(data, dict):
+        polygons = next((data[k] for k in ("vertex_indices", "vertex_index") if k in data), None)
+    elif isinstance(data, np.ndarray) and data.dtype.names:
+        name = next((k for k in data.dtype.names if k in ("vertex_indices", "vertex_index")),
+                    data.dtype.names[0])
+        try:
+            polygons = data[name]["f1"]
+        except (ValueError, KeyError, IndexError):
+            polygons = None
+    if polygons is None:
+        return None
+    if isinstance(polygons, np.ndarray) and polygons.dtype != object:
+        if polygons.ndim != 2 or polygons.shape[1] <= 4:
+            return None
+    elif all(len(p) <= 4 for p in polygons):
+        return None
+    vertices = raw.get("vertex", {}).get("length")
+    if vertices != len(geometry.vertices):
+        return None                             # trimesh re-indexed the vertices (UVs)
+    return triangulate(geometry.vertices, polygons)
 
 
 def _reason(exc: Exception, ext: str) -> str:
@@ -200,10 +466,11 @@ def _strip_prefix(message: str) -> str:
     return message[len("Mesh: "):] if message.startswith("Mesh: ") else message
 
 
-def _to_mesh(geometry, trimesh) -> Mesh:
-    """A luxel Mesh (object space) from one trimesh.Trimesh."""
+def _to_mesh(geometry, trimesh, faces=None, weld=False) -> Mesh:
+    """A luxel Mesh (object space) from one trimesh.Trimesh (with `faces` instead of
+    its own when given)."""
     positions = np.asarray(geometry.vertices)
-    faces = np.asarray(geometry.faces)
+    faces = np.asarray(geometry.faces) if faces is None else faces
 
     normals = None
     # trimesh keeps normals read from the file in its cache; vertex_normals
@@ -226,8 +493,21 @@ def _to_mesh(geometry, trimesh) -> Mesh:
             length = np.linalg.norm(normals, axis=1)
         bad = ~(np.isfinite(length) & (length > 0.0))
         if bad.any():                       # e.g. 'vn 0 0 0': use the computed ones there
-            normals[bad] = Mesh(positions, faces).normals[bad]
+            normals[bad] = _computed_normals(positions, faces, weld)[bad]
+    elif weld:
+        normals = _computed_normals(positions, faces, weld)
     return Mesh(positions, faces, normals, uvs)
+
+
+def _computed_normals(positions, faces, weld):
+    """luxel's area-weighted vertex normals; with `weld`, over the positions merged where
+    they are equal, each vertex getting its merged position's normal."""
+    if not weld:
+        return Mesh(positions, faces).normals
+    unique, inverse = np.unique(np.asarray(positions, dtype=np.float64), axis=0,
+                                return_inverse=True)
+    inverse = inverse.reshape(-1)
+    return Mesh(unique, inverse[np.asarray(faces, dtype=np.int64)]).normals[inverse]
 
 
 def _concatenate(meshes) -> Mesh:

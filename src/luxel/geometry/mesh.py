@@ -251,15 +251,18 @@ class Mesh:
         return Mesh(positions, faces, normals, self.uvs, self.name, flat=self.flat)
 
     @classmethod
-    def load(cls, path) -> "Mesh":
+    def load(cls, path, weld=False) -> "Mesh":
         """Load a mesh file (.obj, .ply, .stl, .off, .gltf, .glb) as one Mesh.
 
-        See `luxel.geometry.io.load_mesh`, which this calls. Raises LuxelError
-        with a one-line message naming the path on any problem.
+        ``weld=True`` computes the normals over positions welded where they are
+        equal, so a seam of split vertices (the Utah teapot's patch borders) is
+        shaded smooth; the vertices stay as they are. See
+        `luxel.geometry.io.load_mesh`, which this calls. Raises LuxelError with a
+        one-line message naming the path on any problem.
         """
         from luxel.geometry.io import load_mesh     # imports trimesh lazily
 
-        return load_mesh(path)
+        return load_mesh(path, weld=weld)
 
     def __repr__(self) -> str:
         label = f" {self.name!r}" if self.name else ""

@@ -45,6 +45,7 @@ The format
       ball: {primitive: sphere, radius: 1, slices: 48}   # the primitive's keyword arguments
       floor: {primitive: plane, width: 20, depth: 20}
       bunny: {file: models/bunny.ply}                    # relative to this file's folder
+      teapot: {file: luxel:teapot.obj, weld: true}       # shipped with luxel; normals welded
       tri: {positions: [[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces: [[0, 1, 2]]}  # + normals, uvs
     nodes:
       - {name: floor, mesh: floor, material: floor, transforms: [translate: [0, -1, 0]]}
@@ -80,6 +81,15 @@ Other rules:
   node without one gets ``Material()``. Meshes and materials are named once and may be
   used by any number of nodes (the same object is shared); so are textures, by any
   number of materials.
+- ``file: luxel:NAME`` (a mesh or a texture) names a file that ships with luxel, in
+  `luxel.data` (``lx.data.names()`` lists them: ``teapot.obj``, ``spot_triangulated.obj``,
+  ``spot_texture.png``, ``bun_zipper_res2.ply``, ...), wherever luxel is installed. Any
+  other ``file:`` is a path, relative to the scene file's folder unless absolute. The
+  mesh's or texture's ``source["file"]`` is ``luxel:NAME`` as written, and `save_scene`
+  writes it back so.
+- A mesh from a file may add ``weld: true``: its normals are computed over positions
+  welded where they are equal (`Mesh.load(path, weld=True)`), so seams of split vertices
+  shade smooth.
 - A texture is one of ``file:`` (an image `lx.Texture.load` reads: PNG, JPEG, ...),
   ``checker:`` (`lx.Texture.checker`'s arguments, all optional: ``squares`` 8,
   ``colors`` white and black, ``texels_per_square`` 8; ``checker: {}`` for all the
@@ -128,6 +138,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Fie
                       Tag, ValidationError, create_model, model_validator)
 from pydantic_core import PydanticCustomError
 
+from .. import data
 from .. import transforms as T
 from ..errors import LuxelError
 from ..geometry import Mesh, primitives
@@ -1032,6 +1043,7 @@ _PRIMITIVES = {name: _primitive_spec(name) for name in primitives.__all__}
 
 class _FileMesh(_Spec):
     file: Annotated[str, Strict(), Field(min_length=1)]
+    weld: Optional[Annotated[bool, Strict()]] = None
 
 
 MAX_VERTEX_INDEX = 2**31 - 1       # an inline face's vertex index (the kernels' int32)
@@ -1429,8 +1441,12 @@ class _Reader:
     def load_file(self, name, path, loader):
         """``loader`` (Mesh.load, Texture.load) on a file named relative to the scene file,
         its errors located at ``path.file``."""
+        try:
+            shipped = data.resolve(name)           # `luxel:teapot.obj`: luxel.data's file
+        except LuxelError as e:
+            raise self.doc.error(path + ("file",), str(e).removeprefix("luxel.data: ")) from None
         file = Path(name)
-        full = file if file.is_absolute() else self.folder / file
+        full = shipped or (file if file.is_absolute() else self.folder / file)
         shown = _got(name)
         try:
             exists = full.exists()
@@ -1440,17 +1456,20 @@ class _Reader:
         if not exists:
             raise self.doc.error(path + ("file",), f"no such file {shown}")
         try:
-            return loader(full)
+            loaded = loader(full)
         except LuxelError as e:
             message = str(e).removeprefix(f"{full}: ")
             raise self.doc.error(path + ("file",), f"cannot load {shown}: {message}") from None
         except OSError as e:                        # a name too long for the system, ...
             raise self.doc.error(path + ("file",), f"cannot read {shown}: "
                                  f"{e.strerror or type(e).__name__}") from None
+        if shipped:
+            loaded.source = {**loaded.source, "file": name}     # written back as luxel:NAME
+        return loaded
 
     def mesh(self, name, spec, path):
         if isinstance(spec, _FileMesh):
-            mesh = self.load_file(spec.file, path, Mesh.load)
+            mesh = self.load_file(spec.file, path, lambda f: Mesh.load(f, weld=bool(spec.weld)))
         elif isinstance(spec, _InlineMesh):
             with self.luxel_errors(path):
                 mesh = Mesh(spec.positions, np.array(spec.faces, dtype=np.int64).reshape(-1, 3),
@@ -1811,12 +1830,7 @@ class _Writer:
         source = getattr(tex, "source", None) or {}
         checker = source.get("checker") if set(source) == {"checker"} else None
         if set(source) == {"file"}:
-            file = os.path.abspath(os.fspath(source["file"]))
-            try:
-                file = Path(os.path.relpath(file, self.folder)).as_posix()
-            except ValueError:                  # another drive (Windows): keep it absolute
-                pass
-            entry = {"file": file}
+            entry = {"file": self.file_name(source["file"])}
         elif isinstance(checker, dict) and set(checker) <= set(_CheckerArgs.model_fields):
             entry = {"checker": _deep_plain(checker)}
         else:
@@ -1833,6 +1847,17 @@ class _Writer:
                                     .astype(np.uint8)))
         self.textures[id(tex)] = (name, entry)
         return name
+
+    def file_name(self, file):
+        """How the new scene file names a mesh or image file: ``luxel:NAME`` as it was
+        read, else its path relative to the new file's folder."""
+        if isinstance(file, str) and file.startswith(data.SCHEME):
+            return file                         # loaded as `luxel:NAME`: stays so
+        file = os.path.abspath(os.fspath(file))
+        try:
+            return Path(os.path.relpath(file, self.folder)).as_posix()
+        except ValueError:                      # another drive (Windows): keep it absolute
+            return file
 
     def image_file(self, name):
         """`<scene stem>.<texture name>.png`, made safe as a file name and unique."""
@@ -1858,12 +1883,9 @@ class _Writer:
         if primitive is not None and set(source) <= set(primitive.model_fields):
             entry = {k: _plain(v) for k, v in source.items()}
         elif "file" in source:
-            file = os.path.abspath(os.fspath(source["file"]))
-            try:
-                file = Path(os.path.relpath(file, self.folder)).as_posix()
-            except ValueError:                  # another drive (Windows): keep it absolute
-                pass
-            entry = {"file": file}
+            entry = {"file": self.file_name(source["file"])}
+            if source.get("weld"):
+                entry["weld"] = True
         else:
             normals = _stable_units(mesh.normals,
                                     lambda w: Mesh(mesh.positions, mesh.faces, w).normals)

@@ -358,6 +358,8 @@ class Texture:
             raise LuxelError(f"{path}: no such file")
         if p.is_dir():
             raise LuxelError(f"{path}: is a folder, not an image file")
+        if not p.is_file():            # a FIFO or a device: opening it could wait forever
+            raise LuxelError(f"{path}: not a regular file")
         try:
             with Image.open(p) as img:
                 w, h = img.size
