@@ -580,8 +580,8 @@ def _inside(polygon, points):
 
 
 def _ngon_files(tmp_path, points):
-    """The polygon and a triangle over three more vertices, as OBJ, OFF and ASCII PLY;
-    then the polygon alone (a PLY of n-gons only is read by another path), binary too."""
+    """The polygon and a triangle over three more vertices, as OBJ, OFF, ASCII and binary
+    PLY; then the polygon alone (a PLY of n-gons only is read by another path)."""
     import struct
     n = len(points)
     points = np.vstack([points, [[10, 10, 10], [11, 10, 10], [10, 11, 10]]])
@@ -602,13 +602,12 @@ def _ngon_files(tmp_path, points):
                   "end_header\n") % (n + 3, faces)
         ply = tmp_path / f"ngon{tag}.ply"
         ply.write_text(header.format("ascii") + coords + f"{n} {poly}\n" + tri)
-        files += [obj, off, ply]
-        if alone:          # (trimesh 5.2 reads no binary PLY whose faces differ in size)
-            binary = tmp_path / "ngon_alone_binary.ply"
-            binary.write_bytes(header.format("binary_little_endian").encode()
-                               + b"".join(struct.pack("<3d", *p) for p in points)
-                               + struct.pack(f"<B{n}i", n, *range(n)))
-            files.append(binary)
+        binary = tmp_path / f"ngon{tag}_binary.ply"     # mixed: luxel reads it, not trimesh
+        binary.write_bytes(header.format("binary_little_endian").encode()
+                           + b"".join(struct.pack("<3d", *p) for p in points)
+                           + struct.pack(f"<B{n}i", n, *range(n))
+                           + (b"" if alone else struct.pack("<B3i", 3, n, n + 1, n + 2)))
+        files += [obj, off, ply, binary]
     return files
 
 
@@ -769,3 +768,28 @@ def test_weld_makes_the_teapots_seams_smooth(tmp_path):
     s.to_file(tmp_path / "again.yaml")
     assert "file: luxel:teapot.obj" in (tmp_path / "again.yaml").read_text()
     assert "weld: true" in (tmp_path / "again.yaml").read_text()
+
+
+def test_binary_ply_with_mixed_faces_keeps_normals_uvs_and_reports_truncation(tmp_path):
+    """Blender writes binary PLY with triangles, quads and n-gons mixed, which trimesh
+    5.2 does not read (it assumes one list length): luxel reads the lists itself, with
+    the file's normals and UVs; a file shorter than its header says is one error line."""
+    import struct
+    header = ("ply\nformat binary_little_endian 1.0\nelement vertex 5\nproperty float x\n"
+              "property float y\nproperty float z\nproperty float nx\nproperty float ny\n"
+              "property float nz\nproperty float s\nproperty float t\nelement face 2\n"
+              "property list uchar uint vertex_indices\nend_header\n").encode()
+    points = [(0, 0, 0), (2, 0, 0), (2, 2, 0), (0, 2, 0), (1, 3, 0)]
+    body = b"".join(struct.pack("<8f", x, y, z, 0, 0, 1, x / 2, y / 3) for x, y, z in points)
+    faces = struct.pack("<B4I", 4, 0, 1, 2, 3) + struct.pack("<B5I", 5, 0, 1, 2, 4, 3)
+    path = tmp_path / "mixed.ply"
+    path.write_bytes(header + body + faces)
+    m = lx.Mesh.load(path)
+    assert m.triangle_count == 2 + 3
+    np.testing.assert_array_equal(m.faces[:2], [[0, 1, 2], [0, 2, 3]])   # the quad's diagonal
+    np.testing.assert_allclose(m.normals, [[0, 0, 1]] * 5)
+    np.testing.assert_allclose(m.uvs, [(x / 2, y / 3) for x, y, _ in points], rtol=1e-6)
+    path.write_bytes(header + body + faces[:-2])
+    with pytest.raises(LuxelError) as e:
+        lx.Mesh.load(path)
+    assert one_line_error(e).startswith(f"{path}: not a valid PLY file (")

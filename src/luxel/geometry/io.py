@@ -12,7 +12,8 @@
   more corners is ear-clipped in its own plane (`luxel.geometry.polygons`),
   never fanned: trimesh fans them, so luxel takes the polygons before it does
   (OBJ and OFF text, whose n-gon lines become triangle lines; PLY's raw face
-  lists, which trimesh keeps in ``metadata["_ply_raw"]``).
+  lists, which trimesh keeps in ``metadata["_ply_raw"]``). A binary PLY whose
+  faces differ in corner count, which trimesh cannot read, is read by luxel.
 - Text (OBJ, MTL, OFF, ASCII STL and PLY headers) is UTF-8, or Latin-1 when it
   is not valid UTF-8 (older exporters' comments and material names): an
   encoding never refuses a file.
@@ -259,7 +260,16 @@ def _read_scene(label: str, file: Path, ext: str, fmt: str, materials: bool = Fa
         with _quiet_trimesh():
             return trimesh.load_scene(source, file_type=ext[1:], **kwargs)
     except Exception as e:       # trimesh raises anything from KeyError to IndexError
-        raise LuxelError(f"{label}: not a valid {fmt} file ({_reason(e, ext)})") from None
+        error = e
+    if ext == ".ply" and "unexpected length" in str(error):
+        try:                     # lists of differing lengths: trimesh cannot, luxel can
+            scene = _binary_ply_scene(file, trimesh)
+        except (ValueError, KeyError, IndexError, TypeError) as e:
+            error = e
+        else:
+            if scene is not None:
+                return scene
+    raise LuxelError(f"{label}: not a valid {fmt} file ({_reason(error, ext)})") from None
 
 
 def _read_bytes(label, file):
@@ -410,6 +420,93 @@ def _check_ply_lists(label: str, file: Path):
         if corners != len(values) - scalars - 1:
             raise LuxelError(f"{label}:{number}: face {seen - before - 1} says it has "
                              f"{corners} corners but lists {len(values) - scalars - 1}")
+
+
+_PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
+              "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
+              "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4",
+              "double": "f8", "float64": "f8"}
+
+
+def _read_binary_ply(data: bytes):
+    """{element: {property: array, or list of arrays for a list}} of a binary PLY, for
+    one whose lists differ in length (mixed triangles, quads and n-gons, as Blender
+    writes them), which trimesh 5.2 does not read. None when it is not binary; ValueError
+    or KeyError when the file does not match its header."""
+    end = data.find(b"end_header")
+    if end < 0:
+        return None
+    body = data.index(b"\n", end) + 1
+    fmt, elements = None, []
+    for line in data[:end].decode("latin-1").splitlines():
+        w = line.split()
+        if w[:1] == ["format"]:
+            fmt = w[1]
+        elif w[:1] == ["element"]:
+            elements.append((w[1], int(w[2]), []))
+        elif w[:1] == ["property"]:
+            if w[1] == "list":
+                elements[-1][2].append((w[4], _PLY_TYPES[w[2]], _PLY_TYPES[w[3]]))
+            else:
+                elements[-1][2].append((w[2], _PLY_TYPES[w[1]], None))
+    order = {"binary_little_endian": "<", "binary_big_endian": ">"}.get(fmt)
+    if order is None:
+        return None
+    try:
+        out, at = _read_elements(data, body, elements, order)
+    except ValueError:           # np.frombuffer past the end
+        at = len(data) + 1
+    if at != len(data):
+        raise ValueError("the file is shorter than its header says" if at > len(data) else
+                         f"{len(data) - at} bytes after the data its header describes")
+    return out
+
+
+def _read_elements(data, body, elements, order):
+    """({element: {property: values}}, the offset after them), reading from `body`."""
+    out, at = {}, body
+    for name, count, props in elements:
+        if all(p[2] is None for p in props):
+            dtype = np.dtype([(p[0], order + p[1]) for p in props])
+            rows = np.frombuffer(data, dtype=dtype, count=count, offset=at)
+            at += count * dtype.itemsize
+            out[name] = {p[0]: rows[p[0]] for p in props}
+            continue
+        values = {p[0]: [] for p in props}
+        for _ in range(count):
+            for prop, kind, item in props:
+                if item is None:
+                    size = np.dtype(kind).itemsize
+                    values[prop].append(np.frombuffer(data, order + kind, 1, at)[0])
+                    at += size
+                else:
+                    n = int(np.frombuffer(data, order + kind, 1, at)[0])
+                    at += np.dtype(kind).itemsize
+                    values[prop].append(np.frombuffer(data, order + item, n, at))
+                    at += n * np.dtype(item).itemsize
+        out[name] = values
+    return out, at
+
+
+def _binary_ply_scene(file: Path, trimesh):
+    """A trimesh Scene of one binary PLY with lists of differing lengths, read by
+    `_read_binary_ply`: positions, the file's normals and UVs if it stores them, and the
+    faces ear-clipped (see `luxel.geometry.polygons`). None when it is not such a file."""
+    elements = _read_binary_ply(file.read_bytes())
+    if not elements or "vertex" not in elements:
+        return None
+    vertex, face = elements["vertex"], elements.get("face") or {}
+    positions = np.column_stack([vertex[k] for k in "xyz"]).astype(np.float64)
+    polygons = next((face[k] for k in ("vertex_indices", "vertex_index") if k in face), [])
+    kwargs = {}
+    if all(k in vertex for k in ("nx", "ny", "nz")):
+        kwargs["vertex_normals"] = np.column_stack([vertex[k] for k in ("nx", "ny", "nz")])
+    for u, v in (("s", "t"), ("u", "v"), ("texture_u", "texture_v")):
+        if u in vertex and v in vertex:
+            kwargs["visual"] = trimesh.visual.TextureVisuals(uv=np.column_stack([vertex[u], vertex[v]]))
+            break
+    mesh = trimesh.Trimesh(positions, triangulate(positions, polygons), process=False, **kwargs)
+    return trimesh.Scene(mesh)
 
 
 def _ply_polygon_faces(geometry):
