@@ -3,7 +3,8 @@
     luxel demo -o demo.png                 # flat | Gouraud | Phong, side by side
     luxel demo --shading phong -o p.png    # one mode, one plain image
     luxel render scene.yaml -o out.png     # a scene file (luxel.scene.files), one image
-    luxel info scene.yaml [--json]         # what a scene file holds; a quick validator
+    luxel render model.glb -o out.png      # a mesh file as it is (Scene.load_model)
+    luxel info scene.yaml [--json]         # what a scene (or mesh) file holds; a validator
 
 ``main`` is a click group: a new command is one more ``@main.command()`` function.
 Errors the user can fix — a ``LuxelError``, a bad option value, a file that cannot be
@@ -335,12 +336,20 @@ def _plain_list(v):
     return [float(x) for x in v]
 
 
+def _is_model(path):
+    """A mesh file (OBJ, PLY, STL, OFF, glTF/GLB) rather than a scene file, by extension."""
+    from .geometry.io import SUPPORTED_EXTENSIONS
+
+    return Path(path).suffix.lower() in SUPPORTED_EXTENSIONS
+
+
 def _load_scene(path):
-    """The Scene in the file at `path`; any problem is the file reader's own one-line
-    LuxelError (``file:line:col: path: what``), which the group prints as it is."""
+    """The Scene in the file at `path`: a scene file, or a mesh file as `Scene.load_model`
+    makes it (its own materials, a key and a fill light, the automatic camera); any
+    problem is the reader's own one-line LuxelError, which the group prints as it is."""
     from .scene.scene import Scene
 
-    return Scene.from_file(path)
+    return Scene.load_model(path) if _is_model(path) else Scene.from_file(path)
 
 
 def _drawn_nodes(scene):
@@ -514,6 +523,8 @@ def _material_names(label, scene):
 
     from .scene import files
 
+    if _is_model(label):
+        return {}, []                         # a mesh file: its materials have no names here
     try:
         loader = getattr(files, "_Loader", yaml.SafeLoader)
         with open(label, encoding="utf-8-sig") as fh:
@@ -880,7 +891,9 @@ def _ray_materials_hint(drawn, spinner):
 def render(scene, output, width, height, shading, specular, camera_name, srgb, cull, renderer,
            max_depth, samples, shadows, edges, fresnel):
     """Render the scene file SCENE (luxel's YAML scene format, or JSON in the same
-    structure) through one of its cameras and write one image.
+    structure) through one of its cameras and write one image. SCENE may also be a mesh
+    file (.obj, .ply, .stl, .off, .gltf, .glb): it is shown with its own materials (OBJ's
+    MTL, glTF's base colour), a key and a fill light and the automatic camera.
 
     A problem in the file is reported as one line, file:line:column: where: what, with
     exit status 2. A file with no camera is rendered through a perspective camera that
@@ -929,7 +942,8 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
 def info(scene, as_json):
     """Load the scene file SCENE and print what it holds: cameras, lights, materials, every
     node that draws a mesh (its path in the graph, mesh, triangle count and material),
-    the total triangles and vertices, and the world-space bounding box.
+    the total triangles and vertices, and the world-space bounding box. A mesh file
+    (.obj, .ply, .stl, .off, .gltf, .glb) is shown as `luxel render` would draw it.
 
     Also a quick validator: exit status 0 when the file is valid, 2 with the one-line
     file:line:column error otherwise.

@@ -203,6 +203,15 @@ class Scene:
         from . import files
         return files.load_scene(path, cls)
 
+    @classmethod
+    def load_model(cls, path):
+        """A scene holding the mesh file at ``path`` (OBJ, PLY, STL, OFF, glTF/GLB) with the
+        file's own materials (OBJ's MTL, glTF's base colour and texture) and a key-and-fill
+        pair of lights; no camera (``luxel.cli.auto_camera(scene)`` frames it). See
+        ``luxel.scene.model``. `Mesh.load` reads the same file as one bare Mesh."""
+        from . import model
+        return model.load_model(path, cls)
+
     def to_file(self, path):
         """Write this scene to ``path`` (YAML, or JSON for a .json name), atomically, so
         that ``Scene.from_file`` gives the same scene back."""
