@@ -130,3 +130,14 @@ def test_luxel_info_and_render_take_a_mesh_file(tmp_path):
     assert result.exit_code == 2
     assert result.output.strip().splitlines()[-1] == \
         f"luxel: error: {bad}:4: face 'f 0 1 2' has index 0 (OBJ indices start at 1)"
+
+
+def test_a_latin1_material_name_finds_its_material(tmp_path):
+    """An older exporter's OBJ and MTL in Latin-1 (a material named 'béton'): the name
+    in the OBJ and in the MTL decode alike, so the part gets its Kd."""
+    path = tmp_path / "old.obj"
+    path.write_bytes("# export\xe9 par Caf\xe9 3D\nmtllib old.mtl\nusemtl b\xe9ton\n"
+                     "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".encode("latin-1"))
+    (tmp_path / "old.mtl").write_bytes("newmtl b\xe9ton\nKd 0.25 0.5 0.75\n".encode("latin-1"))
+    (material,) = _materials(lx.Scene.load_model(path)).values()
+    np.testing.assert_allclose(material.diffuse, [0.25, 0.5, 0.75])
