@@ -357,50 +357,60 @@ def _off_text(text: str) -> str:
     return "\n".join(out + body[1:vertex_count + 1] + kept + body[vertex_count + 1 + face_count:]) + "\n"
 
 
-def _ply_header(file: Path):
-    """(format, [(element name, count, [(property name, is_list)])], header line count)
-    of a PLY file, or None when the header cannot be read (trimesh will say why)."""
-    try:
-        with open(file, "rb") as f:
-            head = f.read(1 << 16)
-    except OSError:
-        return None
-    end = head.find(b"end_header")
+#: PLY property types as numpy codes.
+_PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
+              "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
+              "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4",
+              "double": "f8", "float64": "f8"}
+
+
+def _ply_header(data: bytes):
+    """(format, [(element, count, [(property, type, list item type or None)])], header
+    line count, offset of the data) of a PLY file's bytes, types as numpy codes (a name
+    numpy has no code for is kept as it is); None when there is no header."""
+    end = data.find(b"end_header")
     if end < 0:
         return None
-    lines = decode_text(head[:end]).splitlines()
+    lines = decode_text(data[:end]).splitlines()
     fmt, elements = None, []
     for line in lines:
-        words = line.split()
-        if words[:1] == ["format"] and len(words) > 1:
-            fmt = words[1]
-        elif words[:1] == ["element"] and len(words) > 2:
+        w = line.split()
+        if w[:1] == ["format"] and len(w) > 1:
+            fmt = w[1]
+        elif w[:1] == ["element"] and len(w) > 2:
             try:
-                elements.append((words[1], int(words[2]), []))
+                elements.append((w[1], int(w[2]), []))
             except ValueError:
                 return None
-        elif words[:1] == ["property"] and elements and len(words) > 2:
-            elements[-1][2].append((words[-1], words[1] == "list"))
-    return fmt, elements, len(lines) + 1
+        elif w[:1] == ["property"] and elements and len(w) > 2:
+            if w[1] == "list" and len(w) > 4:
+                elements[-1][2].append((w[4], _PLY_TYPES.get(w[2], w[2]),
+                                        _PLY_TYPES.get(w[3], w[3])))
+            else:
+                elements[-1][2].append((w[2], _PLY_TYPES.get(w[1], w[1]), None))
+    newline = data.find(b"\n", end)
+    return fmt, elements, len(lines) + 1, (newline + 1 if newline >= 0 else len(data))
 
 
 def _check_ply_lists(label: str, file: Path):
     """An ASCII PLY face whose list count disagrees with the values on its line is
     refused (trimesh reads what is there and ignores the count). Binary PLY needs no
     check: a wrong count there misreads the rest, which trimesh reports."""
-    header = _ply_header(file)
+    data = _read_bytes(label, file)
+    header = _ply_header(data)
     if header is None or header[0] != "ascii":
         return
-    _, elements, header_lines = header
+    _, elements, header_lines, _ = header
     before = 0                                  # element lines before the faces
     for name, count, props in elements:
-        if name == "face" and props and props[-1][1] and sum(p[1] for p in props) == 1:
+        lists = [p for p in props if p[2] is not None]
+        if name == "face" and len(lists) == 1 and props[-1][2] is not None:
             break                               # one list, the last property: checkable
         before += count
     else:
         return
     scalars = len(props) - 1                    # values before the list's count
-    lines = decode_text(_read_bytes(label, file)).splitlines()
+    lines = decode_text(data).splitlines()
     number = header_lines
     seen = 0
     for line in lines[header_lines:]:
@@ -422,33 +432,15 @@ def _check_ply_lists(label: str, file: Path):
                              f"{corners} corners but lists {len(values) - scalars - 1}")
 
 
-_PLY_TYPES = {"char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1", "short": "i2",
-              "int16": "i2", "ushort": "u2", "uint16": "u2", "int": "i4", "int32": "i4",
-              "uint": "u4", "uint32": "u4", "float": "f4", "float32": "f4",
-              "double": "f8", "float64": "f8"}
-
-
 def _read_binary_ply(data: bytes):
     """{element: {property: array, or list of arrays for a list}} of a binary PLY, for
     one whose lists differ in length (mixed triangles, quads and n-gons, as Blender
     writes them), which trimesh 5.2 does not read. None when it is not binary; ValueError
     or KeyError when the file does not match its header."""
-    end = data.find(b"end_header")
-    if end < 0:
+    header = _ply_header(data)
+    if header is None:
         return None
-    body = data.index(b"\n", end) + 1
-    fmt, elements = None, []
-    for line in data[:end].decode("latin-1").splitlines():
-        w = line.split()
-        if w[:1] == ["format"]:
-            fmt = w[1]
-        elif w[:1] == ["element"]:
-            elements.append((w[1], int(w[2]), []))
-        elif w[:1] == ["property"]:
-            if w[1] == "list":
-                elements[-1][2].append((w[4], _PLY_TYPES[w[2]], _PLY_TYPES[w[3]]))
-            else:
-                elements[-1][2].append((w[2], _PLY_TYPES[w[1]], None))
+    fmt, elements, _, body = header
     order = {"binary_little_endian": "<", "binary_big_endian": ">"}.get(fmt)
     if order is None:
         return None
