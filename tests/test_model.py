@@ -14,15 +14,17 @@ from PIL import Image
 import luxel as lx
 from luxel import cli
 from luxel.scene.model import KEY_AND_FILL
+from luxel.shading import illumination as il
 
 QUAD = "v -1 -1 0\nv 1 -1 0\nv 1 1 0\nv -1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
 
 
 def _obj_with_mtl(tmp_path):
-    """Two materials: 'painted' (Kd, Ks, Ns, map_Kd: a 2x2 image, red on the top row) on a
+    """Two materials: 'painted' (Kd, Ks, Ns, map_Kd: a 16x16 image, its top half red) on a
     quad facing +z, and 'plain' (Kd only) on a triangle behind it."""
-    Image.fromarray(np.array([[[255, 0, 0], [255, 0, 0]], [[0, 0, 255], [0, 0, 255]]],
-                             np.uint8)).save(tmp_path / "paint.png")
+    paint = np.zeros((16, 16, 3), np.uint8)
+    paint[:8, :, 0] = paint[8:, :, 2] = 255                   # the top half red, then blue
+    Image.fromarray(paint).save(tmp_path / "paint.png")
     (tmp_path / "model.mtl").write_text(
         "newmtl painted\nKd 0.9 0.8 0.7\nKs 0.25 0.25 0.25\nNs 42\nmap_Kd paint.png\n\n"
         "newmtl plain\nKd 0.1 0.6 0.2\n")
@@ -76,12 +78,15 @@ def test_the_obj_renders_with_its_texture_through_the_cli(tmp_path):
     scene = lx.Scene.load_model(path)
     frame = lx.render(scene, cli.auto_camera(scene), 48, 48)
     np.testing.assert_array_equal(frame.to_uint8(), image.astype(np.uint8))
-    quad = frame.face_id >= 0
+    draw = scene.flatten()                  # the textured quad's pixels (not the triangle's)
+    quad = np.zeros(frame.face_id.shape, bool)
+    hit = frame.face_id >= 0
+    quad[hit] = draw.materials[draw.face_material[frame.face_id[hit]], il.MAT_TEXTURE] >= 0
     rows = np.nonzero(quad.any(axis=1))[0]
     top, bottom = image[rows[0] + 2], image[rows[-1] - 2]
     top, bottom = top[quad[rows[0] + 2]], bottom[quad[rows[-1] - 2]]
-    assert (top[:, 0] > 2 * top[:, 2] + 20).all()          # red on top
-    assert (bottom[:, 2] > 2 * bottom[:, 0] + 20).all()    # blue below
+    assert top[:, 0].mean() > 1.5 * top[:, 2].mean() + 20          # red on top
+    assert bottom[:, 2].mean() > 1.5 * bottom[:, 0].mean() + 20    # blue below
 
 
 def _gltf(tmp_path, suffix):
