@@ -214,6 +214,9 @@ def test_an_unknown_shipped_name_is_one_error_naming_what_there_is(tmp_path):
         lx.data.path("tepot.obj")
     with pytest.raises(lx.LuxelError, match="available"):
         lx.data.path("../errors.py")                       # a bare name only
+    with pytest.raises(lx.LuxelError) as e:
+        lx.data.path("x" * 100_000)
+    assert len(str(e.value)) < 400
     scene = tmp_path / "s.yaml"
     scene.write_text("meshes:\n  t: {file: luxel:tepot.obj}\nnodes:\n  - {mesh: t}\n")
     with pytest.raises(lx.LuxelError) as e:

@@ -36,9 +36,10 @@ def path(name) -> Path:
     """
     known = names()
     if not isinstance(name, str) or name not in known:
-        close = difflib.get_close_matches(str(name), known, n=1)
+        close = difflib.get_close_matches(str(name)[:100], known, n=1)
         hint = f"did you mean {close[0]!r}? " if close else ""
-        raise LuxelError(f"luxel.data: no file {name!r} ships with luxel ({hint}"
+        shown = repr(name) if len(repr(name)) <= 60 else repr(name)[:56] + "...'"
+        raise LuxelError(f"luxel.data: no file {shown} ships with luxel ({hint}"
                          f"available: {', '.join(known)})")
     return FOLDER / name
 
