@@ -264,7 +264,9 @@ def test_flow_control_waits_for_acks_and_the_resting_view_is_sent_as_png():
         assert first["format"] == "png"
         for _ in range(3):  # no acks: at most MAX_IN_FLIGHT frames go out
             loop.post({"type": "orbit", "dx": 5})
-            time.sleep(0.15)
+            time.sleep(0.05)
+        sent.wait(lambda m: m["type"] == "frame" and m["id"] == S.MAX_IN_FLIGHT)
+        time.sleep(0.5)  # time enough for more frames, if flow control let them go
         assert len(sent.frames()) == S.MAX_IN_FLIGHT
         loop.post({"type": "ack", "frame": first["id"]})
         moving = sent.wait(lambda m: m["type"] == "frame" and m["id"] > 2)
