@@ -26,6 +26,7 @@ import operator
 
 import numpy as np
 
+from luxel._check import shown
 from luxel.errors import LuxelError
 from luxel.geometry.mesh import Mesh
 
@@ -40,18 +41,27 @@ def _length(fn: str, name: str, value) -> float:
     except (TypeError, ValueError):
         x = math.nan
     if isinstance(value, bool) or not (math.isfinite(x) and x > 0.0):
-        raise LuxelError(f"{fn}: {name} must be a finite number > 0, got {value!r}")
+        raise LuxelError(f"{fn}: {name} must be a finite number > 0, got {shown(value)}")
     return x
 
 
+#: The most segments a primitive has along one direction (slices, stacks, segments,
+#: major_segments, minor_segments): checked before anything is allocated. A sphere of
+#: 4096 x 4096 has 33.5 million triangles, about 1.6 GB of mesh and frame tables.
+MAX_SEGMENTS = 4096
+
+
 def _count(fn: str, name: str, value, minimum: int) -> int:
-    """An integer >= minimum, or LuxelError."""
+    """An integer in [minimum, MAX_SEGMENTS], or LuxelError."""
     try:
         n = operator.index(value)
     except TypeError:
         n = None
     if isinstance(value, bool) or n is None or n < minimum:
-        raise LuxelError(f"{fn}: {name} must be an integer >= {minimum}, got {value!r}")
+        raise LuxelError(f"{fn}: {name} must be an integer >= {minimum}, got {shown(value)}")
+    if n > MAX_SEGMENTS:
+        raise LuxelError(f"{fn}: {name} must be at most {MAX_SEGMENTS} (primitives."
+                         f"MAX_SEGMENTS), got {shown(value)}")
     return int(n)
 
 
