@@ -258,20 +258,15 @@ def mutated_mesh(draw):
     return ext, data
 
 
-@cases(500)
-@given(case=mutated_mesh())
-def test_mutated_mesh_files(warm, tmp_path_factory, case):
+@cases(800)
+@given(case=mutated_mesh(), through_a_scene=st.booleans())
+def test_mutated_mesh_files(warm, tmp_path_factory, case, through_a_scene):
+    """Mesh.load, or a scene file naming the mesh file (its errors located in the scene)."""
     ext, data = case
     folder = tmp_path_factory.mktemp("mesh", numbered=True)
     (folder / ("m" + ext)).write_bytes(data)
-    ends_well(lambda: lx.Mesh.load(folder / ("m" + ext)))
-
-
-@cases(300)
-@given(case=mutated_mesh())
-def test_mutated_mesh_files_through_a_scene(warm, tmp_path_factory, case):
-    ext, data = case
-    folder = tmp_path_factory.mktemp("mscene", numbered=True)
-    (folder / ("m" + ext)).write_bytes(data)
-    (folder / "s.yaml").write_text(f"meshes: {{m: {{file: m{ext}}}}}\nnodes: [{{mesh: m}}]\n")
-    ends_well(lambda: lx.Scene.from_file(folder / "s.yaml"))
+    if through_a_scene:
+        (folder / "s.yaml").write_text(f"meshes: {{m: {{file: m{ext}}}}}\nnodes: [{{mesh: m}}]\n")
+        ends_well(lambda: lx.Scene.from_file(folder / "s.yaml"))
+    else:
+        ends_well(lambda: lx.Mesh.load(folder / ("m" + ext)))
