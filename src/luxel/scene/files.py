@@ -112,6 +112,15 @@ Other rules:
   one listed is the default.
 - Empty sections (``lights:`` with nothing after it) mean none.
 
+Limits
+------
+A scene file is at most 64 MB (`MAX_SCENE_BYTES`; the environment variable
+``LUXEL_MAX_SCENE_BYTES`` or ``load_scene(path, max_bytes=)`` sets another) and nests
+lists and mappings at most 200 levels deep (`MAX_NESTING`); an inline face's vertex index
+is at most 2^31 - 1; primitive counts are bounded by ``primitives.MAX_SEGMENTS``. Long
+arrays of numbers are read without a YAML node per number (`_Arrays`), with the same
+values and errors.
+
 Errors
 ------
 Every problem raises `LuxelError` with one line
