@@ -127,3 +127,29 @@ def test_memory_error_in_the_cli_is_one_line(monkeypatch, tmp_path):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("luxel: error: out of memory")
     assert "Traceback" not in result.output
+
+
+@pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="POSIX resource limits")
+def test_a_real_address_space_limit_refuses_before_rendering(tmp_path):
+    """Under `ulimit -v` (RLIMIT_AS) of 4 GB, a 16384x16384 render is refused in one line
+    with exit 2, before any buffer is allocated or kernel compiled."""
+    import os
+    import resource
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    (tmp_path / "s.yaml").write_text("meshes: {c: {primitive: cube}}\nnodes: [{mesh: c}]\n")
+    limit = 4 << 30
+
+    def limited():
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
+    proc = subprocess.run([sys.executable, "-m", "luxel", "render", "s.yaml", "-o", "o.png",
+                           "--width", "16384", "--height", "16384"], cwd=tmp_path, env=env,
+                          preexec_fn=limited, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "16384x16384" in lines[0] and "RLIMIT_AS" in lines[0], lines
+    assert not (tmp_path / "o.png").exists()
