@@ -55,6 +55,7 @@ VARIANTS = {
                       ("ray traced, max depth 5", RAY)],
     "glass_sphere": [("rasterized", {}), ("ray traced", RAY),
                      ("ray traced, Fresnel (Schlick)", dict(RAY, fresnel=True))],
+    "orbit": [(f"frame {k}", dict(frame=k)) for k in (0, 16, 32, 48)],
 }
 #: The line under a strip (after "examples/NAME.yaml · ").
 CAPTIONS = {
@@ -64,14 +65,15 @@ CAPTIONS = {
     "bunny_shadows": "the same scene rasterized and ray traced",
     "mirror_sphere": "the same scene rasterized and ray traced",
     "glass_sphere": "the same scene rasterized and ray traced",
+    "orbit": "frames of the animation: the camera orbits, the light sweeps, the ring turns",
 }
 #: Gallery order: these first, then any other example alphabetically.
 ORDER = ("shading_modes", "scene_graph", "transforms", "bunny", "teapot", "textured_cow",
-         "texture_filters", "bunny_shadows", "mirror_sphere", "glass_sphere")
+         "texture_filters", "bunny_shadows", "mirror_sphere", "glass_sphere", "orbit")
 
 #: lx.render's options as `luxel render` spells them (the CLI's defaults are render's).
 _FLAGS = {"shading": "--shading", "renderer": "--renderer", "samples": "--samples",
-          "max_depth": "--max-depth"}
+          "max_depth": "--max-depth", "frame": "--frame"}
 
 
 def examples():
@@ -103,16 +105,20 @@ def slug(label):
 
 def render_example(path):
     """uint8 (H, W, 3): the picture of one example."""
-    scene = lx.Scene.from_file(path)
-    if not scene.cameras:
-        from luxel.cli import auto_camera
-        camera = auto_camera(scene)
-    else:
-        camera = next(iter(scene.cameras.values()))
+    loaded = lx.Scene.from_file(path)
     width, height = panel_size(path.stem)
     entries = variants(path.stem)
-    panels = [lx.render(scene, camera, width, height, **options).to_uint8()
-              for _, options in entries]
+    panels = []
+    for _, options in entries:
+        options = dict(options)
+        frame = options.pop("frame", None)           # a frame of the file's animation
+        scene = loaded if frame is None else loaded.at(frame)
+        if not scene.cameras:
+            from luxel.cli import auto_camera
+            camera = auto_camera(scene)
+        else:
+            camera = next(iter(scene.cameras.values()))
+        panels.append(lx.render(scene, camera, width, height, **options).to_uint8())
     labels = [label for label, _ in entries]
     if len(panels) == 1 and labels[0] is None:
         return panels[0]

@@ -33,6 +33,7 @@ try:
     from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
     from .scene.materials import Material
     from .scene.scene import DrawList, Node, Scene
+    from .animation import Animation, Track
     from .shading.textures import Texture
 finally:
     if _collecting:
@@ -52,7 +53,7 @@ def show(scene, camera=None, width=640, height=480, **render_options):
 
 
 __all__ = [
-    "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light", "LuxelError",
-    "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene", "SpotLight",
-    "Texture", "data", "primitives", "render", "show", "transforms",
+    "Animation", "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light",
+    "LuxelError", "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene",
+    "SpotLight", "Texture", "Track", "data", "primitives", "render", "show", "transforms",
 ]

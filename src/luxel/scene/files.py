@@ -1162,6 +1162,7 @@ class _SceneSpec(_Spec):
     materials: Optional[dict[str, _MaterialSpec]] = None
     meshes: Optional[dict[str, _MeshSpec]] = None
     nodes: Optional[list[_NodeSpec]] = None
+    animation: Optional[object] = None    # checked by luxel.animation.read_animation
 
 
 # ============================================ pydantic errors -> document errors
@@ -1348,14 +1349,16 @@ def _plain_lists(value):
     return top[0]
 
 
-def _validate(doc, data):
-    """The document as a _SceneSpec, or the first error in document order."""
+def _validate(doc, data, model=_SceneSpec, at=()):
+    """`data` (the document, or its part at path `at`) as a `model` (a _SceneSpec), or
+    the first error in document order."""
     try:
-        return _SceneSpec.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         found = []
         for err in exc.errors(include_url=False):
             path, message, key = _describe(err)
+            path = at + path
             mark, depth = doc.locate(path, key)
             found.append(((mark.line, mark.column), mark, path[:depth], message))
         _, mark, path, message = min(found, key=lambda f: f[0])
@@ -1637,7 +1640,12 @@ def load_scene(path, scene_type=None, max_bytes=None):
     spec = _validate(doc, data)
     for (name, field), array in fast.items():
         setattr(spec.meshes[name], field, array)
-    return _Reader(doc, spec, Path(os.path.abspath(file)).parent).scene(scene_type)
+    reader = _Reader(doc, spec, Path(os.path.abspath(file)).parent)
+    scene = reader.scene(scene_type)
+    if spec.animation is not None:
+        from ..animation import read_animation
+        scene.animation = read_animation(doc, data["animation"], reader, scene)
+    return scene
 
 
 # ================================================================ writing

@@ -195,6 +195,14 @@ class Scene:
         self._geometry = None  # (key, arrays) cached by flatten
         self._packed_textures = ([], pack_for_kernels([]))  # (textures, packed), by flatten
         self.cameras = {}
+        self.animation = None  # a luxel.animation.Animation, or None: a still
+
+    def at(self, frame):
+        """The scene at ``frame`` of its ``animation`` (0 <= frame < frames; only 0 for a
+        still): a new Scene whose animated nodes, cameras, lights and materials carry the
+        frame's values, sharing everything else with this one (see luxel.animation)."""
+        from ..animation import scene_at
+        return scene_at(self, frame)
 
     @classmethod
     def from_file(cls, path):
