@@ -26,8 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LuxelError
-from .image import _umask, image_format, save_image
-from .scene.files import _atomic_write
+from .image import _umask, atomic_write, image_format, save_image
 
 VIDEO_FORMATS = (".mp4", ".gif")
 _PATTERN = re.compile(r"%0?(\d*)d")
@@ -90,7 +89,7 @@ class FrameSink:
             same = False
         if not same:
             text = (json.dumps(record, sort_keys=True) + "\n").encode()
-            _atomic_write(self.manifest, lambda fh: fh.write(text))
+            atomic_write(self.manifest, lambda fh: fh.write(text))
             return set()
         pattern = re.compile("^" + re.escape(self.pattern).replace(
             re.escape(_PATTERN.search(self.pattern).group(0)), r"(\d+)") + "$")
