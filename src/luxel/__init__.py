@@ -26,6 +26,7 @@ _gc.disable()
 try:
     from . import data, transforms
     from .errors import LuxelError
+    from .explain import Explanation, LightTerms, explain
     from .geometry import Mesh, primitives
     from .image import Frame
     from .render import render
@@ -53,7 +54,8 @@ def show(scene, camera=None, width=640, height=480, **render_options):
 
 
 __all__ = [
-    "Animation", "Camera", "DirectionalLight", "DrawList", "Frame", "LIGHT_TYPES", "Light",
-    "LuxelError", "Material", "Mesh", "Node", "OrthographicCamera", "PointLight", "Scene",
-    "SpotLight", "Texture", "Track", "data", "primitives", "render", "show", "transforms",
+    "Animation", "Camera", "DirectionalLight", "DrawList", "Explanation", "Frame", "LIGHT_TYPES",
+    "Light", "LightTerms", "LuxelError", "Material", "Mesh", "Node", "OrthographicCamera",
+    "PointLight", "Scene", "SpotLight", "Texture", "Track", "data", "explain", "primitives",
+    "render", "show", "transforms",
 ]

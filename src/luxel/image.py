@@ -359,6 +359,16 @@ def save_image(pixels, path):
     _save(path, h, w, c, lambda first, end: pixels[first:end], lambda: pixels)
 
 
+def figure_pixels(fig, dpi=100):
+    """A matplotlib Figure drawn as uint8 (h, w, 3) pixels, for save_image."""
+    import io
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    buf.seek(0)
+    with Image.open(buf) as im:
+        return np.asarray(im.convert("RGB"))
+
+
 @dataclass
 class Frame:
     """A rendered image and its buffers.
@@ -367,13 +377,28 @@ class Frame:
     depth: float32 (H, W), window depth in [0, 1], 1.0 where nothing was drawn;
     face_id: int32 (H, W), index of the visible triangle in the scene's DrawList, −1 on
     the background; coverage: int32 (H, W), how many triangles covered each pixel
-    before the depth test (overdraw), or None when the renderer has no such notion.
+    before the depth test (overdraw), or None when the renderer has no such notion;
+    renderer and shading: what made it ("raster" and its shading mode, or "raytrace"),
+    when known.
     """
 
     color: np.ndarray
     depth: np.ndarray
     face_id: np.ndarray
     coverage: np.ndarray = None
+    renderer: str = None
+    shading: str = None
+
+    def __repr__(self):
+        """One line: size, renderer, shading and the colour's range (never the arrays)."""
+        how = ", ".join(x for x in (self.renderer, self.shading) if x)
+        if self.color.size:
+            value = f"color {float(self.color.min()):.3g}..{float(self.color.max()):.3g}"
+        else:
+            value = "empty"
+        covered = int((self.face_id != -1).sum()) if self.face_id is not None else 0
+        return (f"Frame({self.width}x{self.height}{', ' + how if how else ''}, {value}, "
+                f"{covered} pixels covered)")
 
     @property
     def width(self):

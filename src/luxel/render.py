@@ -167,6 +167,27 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
     The ray tracer always shades per point with the exact or interpolated normal, so
     ``shading`` does not apply to it.
     """
+    job = checked_job("render", scene, camera, width, height, shading, specular,
+                      cull_backfaces, renderer, max_depth, samples, shadows, fresnel, analytic,
+                      progress, edges, edge_color)
+    return run_job(job)
+
+
+def checked_job(caller, *args):
+    """render's arguments (in render's order, after ``caller``) checked once, as the dict
+    run_job takes: a LuxelError naming ``caller`` otherwise. lx.explain checks its
+    arguments with the same function."""
+    try:
+        return _checked(*args)
+    except LuxelError as exc:
+        message = str(exc)
+        if caller != "render" and message.startswith("render:"):
+            message = caller + ":" + message[len("render:"):]
+        raise LuxelError(message) from None
+
+
+def _checked(scene, camera, width, height, shading, specular, cull_backfaces, renderer,
+             max_depth, samples, shadows, fresnel, analytic, progress, edges, edge_color):
     if not isinstance(scene, Scene):
         raise LuxelError(f"render: scene must be a luxel Scene, got {type(scene).__name__}")
     if not isinstance(camera, Camera):
@@ -174,41 +195,58 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
                          f"got {type(camera).__name__}")
     width = _size("width", width)
     height = _size("height", height)
-    mode = _choice("shading mode", shading, SHADING_MODES)
-    specular_model = _choice("specular model", specular, SPECULAR_MODELS)
+    job = dict(scene=scene, camera=camera, width=width, height=height, shading=shading,
+               mode=_choice("shading mode", shading, SHADING_MODES), specular=specular,
+               specular_model=_choice("specular model", specular, SPECULAR_MODELS),
+               renderer=renderer, progress=progress)
     if not isinstance(renderer, str) or renderer not in RENDERERS:
         raise LuxelError(f"render: unknown renderer {renderer!r}; choose one of "
                          + ", ".join(repr(r) for r in RENDERERS))
     import_arraymath_without_scipy()  # before the first kernel loads (see _numba_init)
     check_memory(width, height, renderer, samples if isinstance(samples, int) else 1)
-    draw = scene.flatten()
+    draw = job["draw"] = scene.flatten()
     check_memory(width, height, renderer, samples if isinstance(samples, int) else 1,
                  len(draw.positions), len(draw.faces))
     if renderer == "raytrace":
-        from .raytrace.pipeline import render_raytrace
         if shading == "wireframe" or edges:
             raise LuxelError("render: wireframe and edges are the rasterizer's "
                              "(renderer='raster')")
-        shadows = True if shadows is None else bool(shadows)
-        max_depth = _whole("max_depth", max_depth, 0, 30)
+        job["shadows"] = True if shadows is None else bool(shadows)
+        job["max_depth"] = _whole("max_depth", max_depth, 0, 30)
         samples = _whole("samples", samples, 1, 1024)
-        side = int(round(samples ** 0.5))
+        side = job["side"] = int(round(samples ** 0.5))
         if side * side != samples:
             raise LuxelError(f"render: samples must be a square number (1, 4, 9, 16, ...), "
                              f"got {samples}")
-        color, depth, face_id = render_raytrace(draw, camera, width, height, specular_model,
-                                                scene.background, max_depth, side, shadows,
-                                                fresnel, analytic, progress)
-        return Frame(color, depth, face_id, None)
+        job.update(fresnel=fresnel, analytic=analytic)
+        return job
     if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) \
             or samples not in SAMPLE_COUNTS:
         raise LuxelError(f"render: samples must be one of {', '.join(map(str, SAMPLE_COUNTS))} "
                          f"for the rasterizer (multisampling), got {samples!r}")
-    edge_rgb = None
+    job["samples"] = int(samples)
+    job["edge_rgb"] = None
     if edges or shading == "wireframe":
-        edge_rgb = _edge_color(edge_color, scene.background)
-    color, fragments = render_raster(draw, camera, width, height, mode, specular_model,
-                                     bool(cull_backfaces), scene.background, int(samples),
-                                     edge_rgb)
+        job["edge_rgb"] = _edge_color(edge_color, scene.background)
+    job["cull_backfaces"] = bool(cull_backfaces)
+    return job
+
+
+def run_job(job, terms=None):
+    """Render a checked job (checked_job) → Frame. terms: None, or the float32 array the
+    same kernels fill with each term of eq. (26) beside the colour (lx.explain)."""
+    draw, camera, width, height = job["draw"], job["camera"], job["width"], job["height"]
+    background = job["scene"].background
+    if job["renderer"] == "raytrace":
+        from .raytrace.pipeline import render_raytrace
+        color, depth, face_id = render_raytrace(
+            draw, camera, width, height, job["specular_model"], background, job["max_depth"],
+            job["side"], job["shadows"], job["fresnel"], job["analytic"], job["progress"],
+            terms)
+        return Frame(color, depth, face_id, None, renderer="raytrace")
+    color, fragments = render_raster(draw, camera, width, height, job["mode"],
+                                     job["specular_model"], job["cull_backfaces"], background,
+                                     job["samples"], job["edge_rgb"], terms)
     face, depth = fragments.nearest
-    return Frame(color, depth, face, fragments.coverage)
+    return Frame(color, depth, face, fragments.coverage, renderer="raster",
+                 shading=job["shading"])

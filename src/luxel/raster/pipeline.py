@@ -183,9 +183,10 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     return Fragments(face, depth, coverage, samples, order)
 
 
-def shade(mode, fragments, draw, clip, camera, specular_model, textures, background):
+def shade(mode, fragments, draw, clip, camera, specular_model, textures, background, terms=None):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3); the wireframe mode
-    leaves the background alone, for its edges."""
+    leaves the background alone, for its edges. terms: None, or float32 (H, W, term_rows)
+    that lx.explain has the same kernel fill with each term of eq. (26)."""
     if mode == WIREFRAME:
         color = frame_buffers.empty(fragments.coverage.shape + (3,), np.float32)
         color[...] = np.clip(background, 0.0, 1.0)
@@ -201,7 +202,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
-                  table, n_levels, background)
+                  table, n_levels, background, terms)
     return color
 
 
@@ -223,15 +224,15 @@ def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples
 
 
 def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
-                  samples=1, edges=None):
+                  samples=1, edges=None, terms=None):
     """The whole pipeline for one DrawList, ``samples`` per pixel → (color, Fragments);
     edges, an RGB colour or None: each drawn triangle's edges over the image in it
-    (edges.py)."""
+    (edges.py); terms as for shade."""
     clip, window, triangles, fragments = draw_fragments(
         draw, camera.projection_matrix(width / height) @ camera.view_matrix(), width, height,
         cull_backfaces, samples)
     color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
-                  draw.packed_textures, background)
+                  draw.packed_textures, background, terms)
     if edges is not None or mode == WIREFRAME:
         draw_edges(color, fragments.nearest[1], window, triangles, fragments.order,
                    tuple(np.float32(c) for c in edges))

@@ -26,8 +26,9 @@ from numba import njit, prange
 
 from ..prefetch import AHEAD, prefetch, prefetch_corners
 from ..scene.scene import VERTEX_NORMAL, VERTEX_POSITION, VERTEX_UV
-from ..shading.illumination import (MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
-                                    illuminate_batch, material_uv, modulate)
+from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, MAT_FILTER,
+                                    MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT,
+                                    TERM_LIGHTS, illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
 
@@ -193,14 +194,71 @@ def phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V):
             P[c, k], N[c, k], V[c, k] = p[c], n[c], v[c]
 
 
+# --- lx.explain: the terms of eq. (26) one by one, out of these same kernels -------------
+#
+# Every step below takes a ``terms`` argument: None in a render, where Numba prunes each
+# `terms is (not) None` branch before typing (so a render compiles to the code it had), or
+# float64 (term_rows, n) rows (illumination.TERM_*, LT_*) that the step fills for its
+# points beside base and extra, unclamped; shade_fragments stores them per pixel.
+
+
 @njit(cache=True)
-def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out):
+def _term_rows_for(terms, n):
+    """Scratch term rows for n points, float64 (rows, n), where terms (.., rows) is the
+    output they go to; None when terms is None (a render)."""
+    if terms is None:
+        return None
+    return np.empty((terms.shape[-1] if terms.ndim == 3 else terms.shape[0], n))
+
+
+@njit(cache=True)
+def _background_terms(terms, r, c):
+    """A pixel that sees no surface: colour terms 0, the scalar factors NaN."""
+    if terms is None:
+        return
+    for t in range(terms.shape[2]):
+        terms[r, c, t] = 0.0 if _is_colour_row(t) else np.nan
+
+
+@njit(cache=True, inline="always")
+def _is_colour_row(t):
+    """Whether term row t is one of the colour terms (not a light's scalar factors)."""
+    if t < TERM_LIGHTS:
+        return True
+    return (t - TERM_LIGHTS) % LIGHT_TERMS < LT_ATTENUATION
+
+
+@njit(cache=True, inline="always")
+def _is_textured_row(t):
+    """Whether the texel multiplies term row t: ka Ia and every light's diffuse (SPEC §5)."""
+    if t < TERM_LIGHTS:
+        return t < TERM_AMBIENT + 3
+    return (t - TERM_LIGHTS) % LIGHT_TERMS < LT_DIFFUSE + 3
+
+
+@njit(cache=True)
+def _store_terms(terms, block, k, r, c, texel):
+    """Pixel (r, c)'s terms from row k of block (float64 (rows, n)), the texel
+    multiplying ka Ia and the diffuse terms as it multiplies base (modulate)."""
+    if terms is None:
+        return
+    for t in range(terms.shape[2]):
+        value = block[t, k]
+        if _is_textured_row(t):
+            value *= texel[(t - TERM_LIGHTS) % LIGHT_TERMS if t >= TERM_LIGHTS else t]
+        terms[r, c, t] = value
+
+
+@njit(cache=True)
+def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out, terms):
     """out[j], float64 (6,): base and extra of eq. (26) at point j of P with unit normal N
     and view vector V, float64 (3, m) each, and material int32 (m,), clamped as
-    _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours."""
+    _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours; terms: None,
+    or the unclamped terms float64 (rows, m) (illuminate_batch)."""
     m = P.shape[1]
     base, extra = np.empty((3, m)), np.empty((3, m))
-    illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra)
+    illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
+                     terms)
     for j in range(m):
         _store_parts(out, j, materials[material[j]], (base[0, j], base[1, j], base[2, j]),
                      (extra[0, j], extra[1, j], extra[2, j]))
@@ -208,13 +266,14 @@ def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out
 
 @njit(cache=True)
 def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights, ambient,
-               specular_model, base, extra):
+               specular_model, base, extra, terms):
     """Flat's step for a batch of fragments, faces frag_face int32 (n,) of material
     frag_material: base and extra, float64 (3, n), of eq. (26) at each fragment's face
     centroid with the face normal, clamped as _store_parts does — the same for every pixel
     of a face. The model is evaluated once per run of fragments on one face, not once
     per visible face found beforehand: on the dragon nearly every pixel is a face of its
-    own, and listing the visible faces cost more than lighting them where they are."""
+    own, and listing the visible faces cost more than lighting them where they are.
+    terms: None, or float64 (rows, n): each fragment's face's unclamped terms."""
     n = frag_face.shape[0]
     run = np.empty(n, np.int32)  # the run each fragment belongs to
     runs = 0
@@ -241,10 +300,14 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], v[ch]
     parts = np.empty((runs, 6))
-    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, parts)
+    run_terms = _term_rows_for(terms, runs)
+    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, parts, run_terms)
     for k in range(n):
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
+    if terms is not None:
+        for k in range(n):
+            terms[:, k] = run_terms[:, run[k]]
 
 
 # Gouraud's slot_of entries: block << ROW_BITS | row in that block's table. A block lists
@@ -257,7 +320,7 @@ ROW_MASK = (1 << ROW_BITS) - 1
 
 @njit(cache=True)
 def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials, lights,
-                  ambient, specular_model, block, slot_of, base, extra):
+                  ambient, specular_model, block, slot_of, base, extra, terms):
     """Gouraud's step for a batch of fragments (block number ``block``), faces frag_face
     int32 (n,) of material frag_material, barycentrics bary float64 (3, n): base and
     extra, float64 (3, n), of eq. (26) at the face's three vertices with their vertex
@@ -269,7 +332,11 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     block put is lit again here. slot_of may be written meanwhile by another thread:
     then a vertex is just lit once more, to the same value. (A (V, 6) table of every
     vertex's colours, written and read by vertex, waited on memory at every row: on the
-    dragon the writes alone were a fifth of the step.)"""
+    dragon the writes alone were a fifth of the step.)
+
+    terms: None, or float64 (rows, n): each term lit unclamped at the vertices and
+    interpolated as the colours are (so their sum differs from the colour where a vertex
+    colour was clamped, SPEC §4)."""
     n = frag_face.shape[0]
     slot = np.empty((3, n), np.int32)  # each corner's row in lit
     todo, todo_material = np.empty(3 * n, np.int32), np.empty(3 * n, np.int32)
@@ -299,13 +366,21 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
     lit = np.empty((m, 6))
-    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, lit)
+    lit_terms = _term_rows_for(terms, m)
+    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, lit,
+              lit_terms)
     for k in range(n):
         i, j, l = slot[0, k], slot[1, k], slot[2, k]
         b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
         for ch in range(3):
             base[ch, k] = b0 * lit[i, ch] + b1 * lit[j, ch] + b2 * lit[l, ch]
             extra[ch, k] = b0 * lit[i, 3 + ch] + b1 * lit[j, 3 + ch] + b2 * lit[l, 3 + ch]
+    if terms is not None:
+        for k in range(n):
+            i, j, l = slot[0, k], slot[1, k], slot[2, k]
+            b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
+            for t in range(terms.shape[0]):
+                terms[t, k] = b0 * lit_terms[t, i] + b1 * lit_terms[t, j] + b2 * lit_terms[t, l]
 
 
 BLOCK_ROWS = 8  # image rows shaded as one batch
@@ -325,7 +400,7 @@ def _resolve(color, resolve, top, bottom, n_samples):
 
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
 def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background):
+                    n_levels, background, terms):
     """Colour every pixel of the fragment buffer face (H, W·N) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
     ``blocks`` (schedule.interleaved).
@@ -345,6 +420,10 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     BLOCK_ROWS rows at a time, in three steps: the block's fragments and their
     barycentrics; base and extra of eq. (26) for all of them at once (Phong:
     illuminate_batch, whose loops are SIMD); then texture, clamp and store.
+
+    terms: None (a render), or float32 (H, W, term_rows(n_lights)) for lx.explain: every
+    term apart, unclamped, from the same steps (see _term_rows_for); 0 and NaN on pixels
+    that see no surface.
     """
     faces, vertices, clip, face_material = mesh
     materials, lights, ambient, camera, specular_model = lighting
@@ -374,6 +453,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                         n += 1
                     else:
                         color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
+                        _background_terms(terms, r, c)
                     continue
                 first, empty = n, 0
                 for k in range(c * n_samples, (c + 1) * n_samples):
@@ -405,23 +485,25 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
+        block_terms = _term_rows_for(terms, n)
         if mode == PHONG:
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
             phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V)
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
-                             base, extra)
+                             base, extra, block_terms)
         elif mode == FLAT:
             flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights,
-                       ambient, specular_model, base, extra)
+                       ambient, specular_model, base, extra, block_terms)
         else:
             gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials,
-                          lights, ambient, specular_model, b, slot_of, base, extra)
+                          lights, ambient, specular_model, b, slot_of, base, extra, block_terms)
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]
             lo = (base[0, k], base[1, k], base[2, k])
             hi = (extra[0, k], extra[1, k], extra[2, k])
             col = _clamp01((lo[0] + hi[0], lo[1] + hi[1], lo[2] + hi[2]))
+            texel = (1.0, 1.0, 1.0, 1.0)
             if texels is not None:  # None: a frame without textures (compiled out)
                 if materials[frag_material[k], MAT_TEXTURE] >= 0:
                     material = materials[frag_material[k]]
@@ -432,6 +514,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     col = _clamp01(modulate(texel, lo, hi))
             if n_samples == 1:
                 color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
+                _store_terms(terms, block_terms, k, r, c, texel)
             else:
                 p = (r - top) * W + c
                 for ch in range(3):
@@ -444,23 +527,24 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
 # that mode's step, so a program that renders in one mode compiles one (on the first run,
 # compiling all three steps into one kernel cost 2.5 s of a cold start).
 @njit(cache=True, parallel=True)
-def shade_flat(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels, background):
+def shade_flat(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels, background,
+              terms):
     shade_fragments(FLAT, blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                    background)
+                    background, terms)
 
 
 @njit(cache=True, parallel=True)
 def shade_gouraud(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                  background):
+                  background, terms):
     shade_fragments(GOURAUD, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background)
+                    n_levels, background, terms)
 
 
 @njit(cache=True, parallel=True)
 def shade_phong(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                background):
+                background, terms):
     shade_fragments(PHONG, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background)
+                    n_levels, background, terms)
 
 
 SHADERS = {FLAT: shade_flat, GOURAUD: shade_gouraud, PHONG: shade_phong}

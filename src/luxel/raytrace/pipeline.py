@@ -91,8 +91,10 @@ def camera_rays(camera, width, height):
 
 
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
-                    samples=1, shadows=True, fresnel=False, analytic=True, progress=None):
-    """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W))."""
+                    samples=1, shadows=True, fresnel=False, analytic=True, progress=None,
+                    terms=None):
+    """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W)).
+    terms: None, or float32 (H, W, trace.path_rows(n_lights)) for lx.explain (samples 1)."""
     geometry, face_ids, triangle_materials = cached_geometry(draw, analytic)
     texels, table, n_levels, has_alpha = draw.packed_textures
     # A pixel's ray cone: its angle (perspective) or its width (orthographic).
@@ -117,7 +119,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
         render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
                     geometry, draw.materials, draw.lights, draw.ambient, background,
                     (texels, table, n_levels, has_alpha), options, color, depth, face_id,
-                    numba.get_num_threads())
+                    numba.get_num_threads(), terms)
         if progress is not None:
             progress(bands[k + 1], height)
     hit = face_id >= 0

@@ -23,10 +23,12 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from ..shading.illumination import (LIGHT_POSITION, MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY,
-                                    MAT_TEXTURE, MAT_UV,
-                                    MAT_TRANSPARENCY, MAT_WRAP_S, MAT_WRAP_T, illuminate_parts,
-                                    incidence, material_uv, modulate)
+from ..shading.illumination import (LIGHT_POSITION, LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE,
+                                    LT_SPECULAR, LT_VISIBLE, MAT_FILTER, MAT_IOR,
+                                    MAT_REFLECTIVITY, MAT_TEXTURE, MAT_TRANSPARENCY, MAT_UV,
+                                    MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT, TERM_EMISSION,
+                                    TERM_LIGHTS, direct_light, illuminate_parts, incidence,
+                                    light_factors, material_uv, modulate, term_rows)
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, reflect, refract, sub
 from .borrow import borrow
@@ -38,7 +40,9 @@ TRIANGLE = 1
 SPHERE = 2
 
 STACK = 64          # pending rays per pixel; a ray pushes at most two, so depth <= 30 fits
-STACK_FIELDS = 13   # origin (3), direction (3), weight (3), depth, tmin, tmax, cone width
+STACK_FIELDS = 14   # origin (3), direction (3), weight (3), depth, tmin, tmax, cone width,
+BRANCH = 13         # and (lx.explain only) which ray of the first hit it descends from:
+PATH_LOCAL, PATH_REFLECTED, PATH_REFRACTED = 0, 1, 2  # (the first hit's own local colour)
 SHADOW_STEPS = 32   # transparent surfaces one shadow ray may cross
 ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
 
@@ -332,9 +336,89 @@ def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
     return sp + 1
 
 
+# --- lx.explain: the first hit's terms and the colour by path, out of trace itself --------
+# Each helper takes ``terms``: None in a render (Numba prunes the branch before typing, so a
+# render compiles to the code it had), or float32 (H, W, path_rows(n_lights)).
+
+def path_rows(n_lights):
+    """Term rows of a traced pixel: eq. (26)'s terms (illumination.term_rows), then the
+    colour by path: local, kr·I_refl and kt·I_refr of the first hit (3 each, SPEC §6)."""
+    return term_rows(n_lights) + 9
+
+
+@njit(cache=True)
+def _clear_terms(terms, pixel, n_lights):
+    """Before a pixel's primary ray: what a pixel that sees no surface shows (colour terms
+    and paths 0, a light's scalar factors NaN)."""
+    if terms is None:
+        return
+    r, c = pixel
+    for t in range(terms.shape[2]):
+        terms[r, c, t] = 0.0
+    for li in range(n_lights):
+        row = TERM_LIGHTS + LIGHT_TERMS * li
+        for t in range(LT_ATTENUATION, LT_VISIBLE + 3):
+            terms[r, c, row + t] = np.nan
+
+
+@njit(cache=True)
+def _branch(terms, stack, sp):
+    """The path (PATH_*) the ray at stack[sp] belongs to; 0 in a render."""
+    if terms is None:
+        return 0
+    return int(stack[sp, BRANCH])
+
+
+@njit(cache=True)
+def _tag(terms, stack, sp, depth, parent, path):
+    """The ray just pushed at stack[sp] belongs to ``path`` when pushed by the first hit
+    (depth 0), else to its parent's path."""
+    if terms is None:
+        return
+    stack[sp, BRANCH] = path if depth == 0 else parent
+
+
+@njit(cache=True)
+def _add_path(terms, pixel, path, w, colour, n_lights):
+    """What trace adds to the pixel's colour (w · colour), added to its path too."""
+    if terms is None:
+        return
+    first = term_rows(n_lights) + 3 * path
+    for ch in range(3):
+        terms[pixel[0], pixel[1], first + ch] += w[ch] * colour[ch]
+
+
+@njit(cache=True)
+def _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_model,
+                     visibility, texel):
+    """eq. (26)'s terms at the first hit, from the functions illuminate_parts sums: its
+    ambient and emission (illuminate_parts with no lights), each light's direct_light times
+    its visibility (shadow transmission), light_factors; the texel multiplies ka Ia and kd."""
+    if terms is None:
+        return
+    r, c = pixel
+    base, extra = illuminate_parts(P, n, V, material, lights[:0], ambient, specular_model,
+                                   visibility)
+    for ch in range(3):
+        terms[r, c, TERM_AMBIENT + ch] = texel[ch] * base[ch]
+        terms[r, c, TERM_EMISSION + ch] = extra[ch]
+    for li in range(lights.shape[0]):
+        row = TERM_LIGHTS + LIGHT_TERMS * li
+        diffuse, specular = direct_light(P, n, V, material, lights[li], specular_model)
+        for ch in range(3):
+            s = visibility[li, ch]
+            terms[r, c, row + LT_DIFFUSE + ch] = texel[ch] * (s * diffuse[ch])
+            terms[r, c, row + LT_SPECULAR + ch] = s * specular[ch]
+            terms[r, c, row + LT_VISIBLE + ch] = s
+        f, ndotl, base_n = light_factors(P, n, V, lights[li], specular_model)
+        terms[r, c, row + LT_ATTENUATION] = f
+        terms[r, c, row + LT_ATTENUATION + 1] = ndotl
+        terms[r, c, row + LT_ATTENUATION + 2] = base_n
+
+
 @njit(cache=True, inline="always")  # one call site (trace_row); a call copied ~230 words
 def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, textures, options,
-          stack, visibility, scratch):
+          stack, visibility, scratch, terms, pixel):
     """The colour seen along one primary ray, and what it hit first (t, face id).
 
     options = (max_depth, specular_model, shadows, fresnel, spread, width0, see_through,
@@ -343,6 +427,9 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
     are possible), opaque_triangles: every triangle's kt is 0; textures = (texels, table, n_levels, has_alpha); stack float64 (STACK,
     STACK_FIELDS), visibility float64 (n_lights, 3) and
     scratch (the BVH stacks) are scratch space.
+
+    terms: None (a render), or float32 (H, W, path_rows(n_lights)) that gets pixel
+    (row, column)'s terms of eq. (26) at the first hit and its colour by path (lx.explain).
     """
     max_depth, specular_model, shadows, fresnel, spread, width0, see_through, \
         opaque_triangles = options
@@ -350,9 +437,12 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
     r = g = b = 0.0
     first_t = math.inf
     first_id = -1
+    n_lights = lights.shape[0]
     sp = _push(stack, 0, o, d, (1.0, 1.0, 1.0), 0, tmin, tmax, width0)
+    _tag(terms, stack, 0, 0, PATH_LOCAL, PATH_LOCAL)
     while sp > 0:
         sp -= 1
+        path = _branch(terms, stack, sp)
         o = (stack[sp, 0], stack[sp, 1], stack[sp, 2])
         d = (stack[sp, 3], stack[sp, 4], stack[sp, 5])
         w = (stack[sp, 6], stack[sp, 7], stack[sp, 8])
@@ -367,6 +457,8 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
             r += w[0] * background[0]
             g += w[1] * background[1]
             b += w[2] * background[2]
+            if depth > 0:  # (a primary ray's background is no path of a surface)
+                _add_path(terms, pixel, path, w, background, n_lights)
             continue
         P, magnitude = hit_point(o, d, t, kind, index, b1, b2, geometry)
         ng, n, m = surface(kind, index, b1, b2, P, geometry)
@@ -387,6 +479,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
                                        visibility)
         tex = int(material[MAT_TEXTURE])
         cone += spread * t * math.sqrt(dot(d, d))  # the pixel's footprint width at P
+        texel = (1.0, 1.0, 1.0, 1.0)
         if tex >= 0:
             u, v = surface_uv(kind, index, b1, b2, P, geometry)
             tu, tv = material_uv(material, u, v)
@@ -400,6 +493,10 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         r += w[0] * local[0]
         g += w[1] * local[1]
         b += w[2] * local[2]
+        _add_path(terms, pixel, path, w, local, n_lights)
+        if depth == 0:
+            _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_model,
+                             visibility, texel)
         if depth >= max_depth or sp + 2 > stack.shape[0]:
             continue  # a ray beyond max_depth returns black
         kr = (material[MAT_REFLECTIVITY], material[MAT_REFLECTIVITY + 1],
@@ -422,9 +519,11 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
                 sp = _push(stack, sp, _offset(P, ng, -delta), T, wt, depth + 1, 0.0, math.inf, cone)
             else:  # total internal reflection: the internal mirror ray, at full weight
                 sp = _push(stack, sp, outside, mirror, w, depth + 1, 0.0, math.inf, cone)
+            _tag(terms, stack, sp - 1, depth, path, PATH_REFRACTED)
         if kr[0] > 0.0 or kr[1] > 0.0 or kr[2] > 0.0:
             wr = (w[0] * kr[0], w[1] * kr[1], w[2] * kr[2])
             sp = _push(stack, sp, outside, mirror, wr, depth + 1, 0.0, math.inf, cone)
+            _tag(terms, stack, sp - 1, depth, path, PATH_REFLECTED)
     return (r, g, b), first_t, first_id
 
 
@@ -465,13 +564,14 @@ def primary_ray(camera, sx, sy, width, height):
 @njit(cache=True, parallel=True)
 def render_rows(row0, row1, width, height, samples, camera, view_projection, geometry, materials,
                 lights, ambient, background, textures, options, color, depth, face_id,
-                n_threads):
+                n_threads, terms):
     """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
     jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
     color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
     face_id int32 (H, W). n_threads: numba's thread count, passed in (calling
-    numba.get_num_threads here would keep this function out of the on-disk cache)."""
+    numba.get_num_threads here would keep this function out of the on-disk cache).
+    terms: None, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1)."""
     # One task per thread, each tracing every n_threads-th row: neighbouring rows cost
     # about the same, so the threads finish together (a contiguous split of the band can
     # give one thread all the rows through a glass sphere and the other plain floor).
@@ -483,15 +583,16 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
             trace_row(row, width, height, samples, (camera, view_projection, geometry,
                                                     materials, lights, ambient, background,
                                                     textures),
-                      work, options, color, depth, face_id)
+                      work, options, color, depth, face_id, terms)
 
 
 @njit(cache=True)
-def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id):
+def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id, terms):
     """One image row of `render_rows`. scene = (camera, view_projection, geometry,
     materials, lights, ambient, background, textures), render_rows' arguments; work =
     this thread's scratch: (ray stack float64 (STACK, STACK_FIELDS), light visibility
-    float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,), float64 (STACK_SIZE,))."""
+    float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,), float64 (STACK_SIZE,));
+    terms: see trace."""
     # Everything as uncounted views (borrow.py; our caller keeps the arrays alive): the
     # per-ray calls would otherwise spend a quarter of their time on atomic reference
     # counts of these ~30 arrays.
@@ -521,8 +622,10 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
                     fx = (sx + _jitter(i, j, 2 * k)) / samples
                     fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
             o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
+            _clear_terms(terms, (row, i), lights.shape[0])
             c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
-                              background, textures, ray_options, stack, visibility, scratch)
+                              background, textures, ray_options, stack, visibility, scratch,
+                              terms, (row, i))
             if k < n:
                 r += min(max(c[0], 0.0), 1.0)
                 g += min(max(c[1], 0.0), 1.0)

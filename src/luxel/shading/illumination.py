@@ -50,6 +50,25 @@ SPOT = 2
 SPECULAR_PHONG = 0
 SPECULAR_BLINN = 1
 
+# The terms of eq. (26) one by one (SPEC §3 "Terms, one by one"; lx.explain), as rows of
+# a float array per point: what the renderers' own kernels write beside the colour when
+# they are handed such an array (and compile out when they are handed None).
+TERM_AMBIENT = 0        # ka Ia (3)
+TERM_EMISSION = 3       # ke (3)
+TERM_LIGHTS = 6         # then LIGHT_TERMS rows for each light, in the scene's order:
+LT_DIFFUSE = 0          #   Ip kd (N·L) f · s (3), f = attenuation × spot factor
+LT_SPECULAR = 3         #   Ip ks (R·V)^n f · s (3), zero where N·L <= 0
+LT_ATTENUATION = 6      #   f (1)
+LT_N_DOT_L = 7          #   max(N·L, 0), cos θ of eq. (21) (1)
+LT_R_DOT_V = 8          #   what n raises: max(R·V, 0), or N·H (Blinn); 0 where f·(N·L) is 0 (1)
+LT_VISIBLE = 9          #   s, the light's visibility per channel (shadow rays; 1 unshadowed) (3)
+LIGHT_TERMS = 12
+
+
+def term_rows(n_lights):
+    """How many term rows a point has with n_lights lights (TERM_*, LT_*)."""
+    return TERM_LIGHTS + LIGHT_TERMS * n_lights
+
 
 @njit(cache=True)
 def material_uv(material, u, v):
@@ -154,6 +173,16 @@ def _weights(N, L, V, factor, blinn):
     if s <= 0.0:
         return factor * ndotl, 0.0, 0.0
     return factor * ndotl, s, factor
+
+
+@njit(cache=True)
+def light_factors(P, N, V, light, specular_model):
+    """The scalar factors of one light at P (lx.explain): (f, max(N·L, 0), the specular
+    base) — the attenuation × spot factor, the cos θ and the R·V (or N·H) that
+    direct_light uses, from the same functions, so the terms are these factors' product."""
+    L, _, factor = incidence(light, P)
+    _, s, _ = _weights(N, L, V, factor, specular_model == SPECULAR_BLINN)
+    return factor, lambert(N, L), s
 
 
 @njit(cache=True)
@@ -297,12 +326,17 @@ def material_runs(material):
 
 
 @njit(cache=True, error_model="numpy")
-def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra):
+def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
+                     terms=None):
     """illuminate_parts at n points at once (no shadows: every light reaches).
 
     P, N, V: float64 (3, n) (N, V unit); material: int (n,) rows of materials (M,
     MATERIAL_SIZE); lights (n_lights, LIGHT_SIZE); ambient (3,). Writes base and extra,
     float64 (3, n), as illuminate_parts returns them.
+
+    terms: None (a render: compiled out), or float64 (term_rows(n_lights), n) that gets
+    each term apart (TERM_*, LT_*): the same products _add_light adds into base and
+    extra, added into zeroed rows, so base is exactly ambient + Σ diffuse in this order.
 
     The material's terms are applied run by run of points with one material (a batch of
     fragments is usually one run), on slices of the rows: its constants are then scalars
@@ -318,17 +352,42 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
         for c in range(3):
             base[c][a:b] = mat[MAT_KA + c] * ambient[c]
             extra[c][a:b] = mat[MAT_EMISSION + c]
+    if terms is not None:
+        for c in range(3):
+            terms[TERM_AMBIENT + c][:] = base[c]
+            terms[TERM_EMISSION + c][:] = extra[c]
     for k in range(lights.shape[0]):
         light = lights[k]
         _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor)
+        row = TERM_LIGHTS + LIGHT_TERMS * k
+        if terms is not None:
+            _light_factor_rows(light, P, N, V, specular_model, terms, row)
         for r in range(runs.shape[0] - 1):
             a, b = runs[r], runs[r + 1]
             mat = materials[material[a]]
             power_batch(specular[a:b], mat[MAT_SHININESS], highlight[a:b])
             for c in range(3):
+                ip_kd = light[LIGHT_INTENSITY + c] * mat[MAT_KD + c]
+                ip_ks = light[LIGHT_INTENSITY + c] * mat[MAT_KS + c]
                 _add_light(base[c][a:b], extra[c][a:b], diffuse[a:b], specular_factor[a:b],
-                           highlight[a:b], light[LIGHT_INTENSITY + c] * mat[MAT_KD + c],
-                           light[LIGHT_INTENSITY + c] * mat[MAT_KS + c])
+                           highlight[a:b], ip_kd, ip_ks)
+                if terms is not None:  # this light's own share, into its zeroed rows
+                    _add_light(terms[row + LT_DIFFUSE + c][a:b], terms[row + LT_SPECULAR + c][a:b],
+                               diffuse[a:b], specular_factor[a:b], highlight[a:b], ip_kd, ip_ks)
+
+
+@njit(cache=True)
+def _light_factor_rows(light, P, N, V, specular_model, terms, row):
+    """One light's rows of terms (float64 (term_rows, n)) before its colours are added: the
+    scalar factors (light_factors) at every point, zeroed colour rows, visibility 1."""
+    for i in range(P.shape[1]):
+        terms[row + LT_ATTENUATION, i], terms[row + LT_N_DOT_L, i], terms[row + LT_R_DOT_V, i] = \
+            light_factors((P[0, i], P[1, i], P[2, i]), (N[0, i], N[1, i], N[2, i]),
+                          (V[0, i], V[1, i], V[2, i]), light, specular_model)
+    for c in range(3):
+        terms[row + LT_DIFFUSE + c][:] = 0.0
+        terms[row + LT_SPECULAR + c][:] = 0.0
+        terms[row + LT_VISIBLE + c][:] = 1.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
