@@ -109,8 +109,8 @@ def test_terms_match_the_hand_worked_model(kind, specular, renderer):
                                rtol=1e-6)
     if kind == "spot":
         assert (lt.attenuation == 0).any() and (lt.attenuation > 0).any()  # the cone's edge
-    if renderer == "raytrace":
-        assert (lt.visible == 1).all()  # nothing casts a shadow here
+    if renderer == "raytrace":  # nothing casts a shadow here (outside a spot's cone: 0)
+        np.testing.assert_array_equal(lt.visible, np.where(lt.attenuation > 0, 1.0, 0.0))
     frame = lx.render(plane_scene(light), top_camera(), W, H, specular=specular,
                       renderer=renderer)
     assert np.array_equal(ex.color, frame.color)

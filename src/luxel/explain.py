@@ -32,8 +32,10 @@ class LightTerms:
     the light does not reach the surface (N·L <= 0, outside a spot's cone) — each
     float32 (H, W), NaN where the pixel shows the background. visible: float32 (H, W),
     s, the shadow ray's verdict (1 reaches, 0 blocked, the product of kt through
-    transparent occluders: the mean of the channels; transmission has them (H, W, 3)),
-    for the ray tracer; None for the rasterizer, which has no shadows.
+    transparent occluders: the mean of the channels; transmission has them (H, W, 3));
+    0 too where the light does not shine at all (outside a spot's cone: no shadow ray
+    is cast there), 1 everywhere with shadows off; for the ray tracer; None for the
+    rasterizer, which has no shadows. Every array is a view into one array of the run.
     """
 
     light: object

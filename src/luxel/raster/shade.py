@@ -213,27 +213,14 @@ def _term_rows_for(terms, n):
 
 @njit(cache=True)
 def _background_terms(terms, r, c):
-    """A pixel that sees no surface: colour terms 0, the scalar factors NaN."""
+    """A pixel that sees no surface: colour terms 0, each light's scalar factors NaN."""
     if terms is None:
         return
-    for t in range(terms.shape[2]):
-        terms[r, c, t] = 0.0 if _is_colour_row(t) else np.nan
-
-
-@njit(cache=True, inline="always")
-def _is_colour_row(t):
-    """Whether term row t is one of the colour terms (not a light's scalar factors)."""
-    if t < TERM_LIGHTS:
-        return True
-    return (t - TERM_LIGHTS) % LIGHT_TERMS < LT_ATTENUATION
-
-
-@njit(cache=True, inline="always")
-def _is_textured_row(t):
-    """Whether the texel multiplies term row t: ka Ia and every light's diffuse (SPEC §5)."""
-    if t < TERM_LIGHTS:
-        return t < TERM_AMBIENT + 3
-    return (t - TERM_LIGHTS) % LIGHT_TERMS < LT_DIFFUSE + 3
+    out = terms[r, c]
+    out[:TERM_LIGHTS] = 0.0
+    for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
+        out[row:row + LT_ATTENUATION] = 0.0
+        out[row + LT_ATTENUATION:row + LIGHT_TERMS] = np.nan
 
 
 @njit(cache=True)
@@ -242,11 +229,16 @@ def _store_terms(terms, block, k, r, c, texel):
     multiplying ka Ia and the diffuse terms as it multiplies base (modulate)."""
     if terms is None:
         return
-    for t in range(terms.shape[2]):
-        value = block[t, k]
-        if _is_textured_row(t):
-            value *= texel[(t - TERM_LIGHTS) % LIGHT_TERMS if t >= TERM_LIGHTS else t]
-        terms[r, c, t] = value
+    out = terms[r, c]
+    for t in range(TERM_LIGHTS):
+        out[t] = block[t, k]
+    for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
+        for t in range(row, row + LIGHT_TERMS):
+            out[t] = block[t, k]
+        for ch in range(3):
+            out[row + LT_DIFFUSE + ch] = texel[ch] * block[row + LT_DIFFUSE + ch, k]
+    for ch in range(3):
+        out[TERM_AMBIENT + ch] = texel[ch] * block[TERM_AMBIENT + ch, k]
 
 
 @njit(cache=True)

@@ -24,9 +24,9 @@ import numpy as np
 from numba import njit, prange
 
 from ..shading.illumination import (LIGHT_POSITION, LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE,
-                                    LT_SPECULAR, LT_VISIBLE, MAT_FILTER, MAT_IOR,
-                                    MAT_REFLECTIVITY, MAT_TEXTURE, MAT_TRANSPARENCY, MAT_UV,
-                                    MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT, TERM_EMISSION,
+                                    LT_N_DOT_L, LT_R_DOT_V, LT_SPECULAR, LT_VISIBLE, MAT_FILTER,
+                                    MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE, MAT_TRANSPARENCY,
+                                    MAT_UV, MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT, TERM_EMISSION,
                                     TERM_LIGHTS, direct_light, illuminate_parts, incidence,
                                     light_factors, material_uv, modulate, term_rows)
 from ..shading.textures import sample
@@ -379,11 +379,11 @@ def _tag(terms, stack, sp, depth, parent, path):
 
 
 @njit(cache=True)
-def _add_path(terms, pixel, path, w, colour, n_lights):
+def _add_path(terms, pixel, path, w, colour):
     """What trace adds to the pixel's colour (w · colour), added to its path too."""
     if terms is None:
         return
-    first = term_rows(n_lights) + 3 * path
+    first = terms.shape[2] - 9 + 3 * path  # the paths are the last rows (path_rows)
     for ch in range(3):
         terms[pixel[0], pixel[1], first + ch] += w[ch] * colour[ch]
 
@@ -412,8 +412,8 @@ def _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_
             terms[r, c, row + LT_VISIBLE + ch] = s
         f, ndotl, base_n = light_factors(P, n, V, lights[li], specular_model)
         terms[r, c, row + LT_ATTENUATION] = f
-        terms[r, c, row + LT_ATTENUATION + 1] = ndotl
-        terms[r, c, row + LT_ATTENUATION + 2] = base_n
+        terms[r, c, row + LT_N_DOT_L] = ndotl
+        terms[r, c, row + LT_R_DOT_V] = base_n
 
 
 @njit(cache=True, inline="always")  # one call site (trace_row); a call copied ~230 words
@@ -437,7 +437,6 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
     r = g = b = 0.0
     first_t = math.inf
     first_id = -1
-    n_lights = lights.shape[0]
     sp = _push(stack, 0, o, d, (1.0, 1.0, 1.0), 0, tmin, tmax, width0)
     _tag(terms, stack, 0, 0, PATH_LOCAL, PATH_LOCAL)
     while sp > 0:
@@ -458,7 +457,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
             g += w[1] * background[1]
             b += w[2] * background[2]
             if depth > 0:  # (a primary ray's background is no path of a surface)
-                _add_path(terms, pixel, path, w, background, n_lights)
+                _add_path(terms, pixel, path, w, background)
             continue
         P, magnitude = hit_point(o, d, t, kind, index, b1, b2, geometry)
         ng, n, m = surface(kind, index, b1, b2, P, geometry)
@@ -493,7 +492,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         r += w[0] * local[0]
         g += w[1] * local[1]
         b += w[2] * local[2]
-        _add_path(terms, pixel, path, w, local, n_lights)
+        _add_path(terms, pixel, path, w, local)
         if depth == 0:
             _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_model,
                              visibility, texel)
