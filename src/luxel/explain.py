@@ -138,22 +138,25 @@ def _term_names(ex):
 
 
 def explain(scene, camera, width=640, height=480, shading="phong", specular="phong",
-            cull_backfaces=True, renderer="raster", max_depth=5, shadows=True, fresnel=False,
+            cull_backfaces=True, renderer="raster", max_depth=5, shadows=None, fresnel=False,
             analytic=True, samples=1, progress=None):
     """Render ``scene`` as ``lx.render`` does with the same arguments and return every term
     of eq. (26) apart: an Explanation (see there for what each array is).
 
     The terms are written by the same kernels that render (no second copy of the model),
-    in the same pass; one explain costs about as much as one render (see
-    benchmarks/raster.py). Ray tracer: the terms are those of the first hit through each
-    pixel centre, so samples must be 1.
+    in the same pass (benchmarks/raster.py prints what one explain costs against one
+    render). They are those of the surface seen through each pixel centre, so samples
+    must be 1 (no multisampling, one ray per pixel), and a wireframe has none.
     """
     job = checked_job("explain", scene, camera, width, height, shading, specular,
                       cull_backfaces, renderer, max_depth, samples, shadows, fresnel, analytic,
-                      progress)
-    if renderer == "raytrace" and job["side"] != 1:
-        raise LuxelError(f"explain: samples must be 1 (the terms are those of the ray "
-                         f"through each pixel centre), got {samples}")
+                      progress, False, None)
+    if job.get("side", job.get("samples")) != 1:
+        raise LuxelError(f"explain: samples must be 1 (the terms are those of the surface "
+                         f"seen through each pixel centre), got {samples}")
+    if renderer == "raster" and shading == "wireframe":
+        raise LuxelError("explain: a wireframe has no terms of eq. (26); choose 'flat', "
+                         "'gouraud' or 'phong'")
     n_lights = len(scene.lights)
     rows = il.term_rows(n_lights)
     if renderer == "raytrace":
