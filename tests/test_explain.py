@@ -236,6 +236,10 @@ def test_bad_input_is_one_line_naming_explain():
         lx.explain(scene, camera, W, H, shading="toon")
     with pytest.raises(lx.LuxelError, match=r"^explain: samples must be 1"):
         lx.explain(scene, camera, W, H, renderer="raytrace", samples=4)
+    with pytest.raises(lx.LuxelError, match=r"^explain: samples must be 1"):
+        lx.explain(scene, camera, W, H, samples=4)  # no multisampled terms
+    with pytest.raises(lx.LuxelError, match=r"^explain: a wireframe has no terms"):
+        lx.explain(scene, camera, W, H, shading="wireframe")
     with pytest.raises(lx.LuxelError, match=r"^explain: width"):
         lx.explain(scene, camera, 0, H)
     with pytest.raises(lx.LuxelError, match=r"^render: unknown shading mode"):
