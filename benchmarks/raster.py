@@ -81,6 +81,26 @@ def texture_costs(repeats, size):
           f"(trilinear / untextured = {cells[3] / cells[0]:.2f}x)")
 
 
+def explain_costs(mesh, name, repeats, size):
+    """lx.explain against lx.render of the same frame (two lights), per mode: the terms come
+    out of the same kernels, in the same pass, so the ratio is the price of writing them."""
+    width, height = size
+    scene, camera = scene_with(mesh), camera_for(mesh)
+    scene.add_light(lx.DirectionalLight(direction=(0, -1, 0), intensity=(0.2, 0.2, 0.2)))
+    cells = []
+    for mode in MODES:
+        lx.explain(scene, camera, width, height, shading=mode)  # warm-up (and JIT)
+        render = time_render(scene, camera, width, height, mode, repeats)
+        times = []
+        for _ in range(repeats):
+            t = time.perf_counter()
+            lx.explain(scene, camera, width, height, shading=mode)
+            times.append((time.perf_counter() - t) * 1000.0)
+        explain = statistics.median(times)
+        cells.append(f"{mode} {explain:.1f} / {render:.1f} ms = {explain / render:.2f}x")
+    print(f"explain / render, {name} {width}x{height}, 2 lights: " + " | ".join(cells))
+
+
 FIRST_CALL = textwrap.dedent("""
     import time
     t = time.perf_counter()
@@ -126,6 +146,9 @@ def main():
             print(f"{name:<14}{mesh.triangle_count:>10,}{f'{width}x{height}':>11}"
                   + "".join(f"{c:>12.1f}" for c in cells))
     texture_costs(repeats, sizes[-1])
+    name = "bunny" if "bunny" in meshes else "sphere 100k"
+    for size in sizes:
+        explain_costs(meshes[name], name, repeats, size)
     with tempfile.TemporaryDirectory() as cache:
         cold = first_call_seconds(cache)
         warm = first_call_seconds(cache)
