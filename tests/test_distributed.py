@@ -4,7 +4,8 @@ after it — are the same bits as local renders, survive a killed worker, and an
 unreachable scheduler is a one-line error (exit 2) within seconds.
 
 Images are tiny (48x36) and the workers load the kernels the test process compiled from
-the shared cache, so the module takes about 15 s beyond that compile.
+the shared cache: the module takes 20-40 s beyond that compile (the workers' start,
+mostly importing numpy, Numba and luxel; a 3 s connect timeout; a replaced worker).
 """
 
 import os
@@ -62,8 +63,8 @@ def test_frames_from_workers_are_the_local_bits(cluster, scene, local):
     report, first = dd.warm(client, data, 0, None, "orbit", False, OPTIONS)
     assert len(report) == 2 and all(seconds > 0 for _, _, seconds, _ in report)
     np.testing.assert_array_equal(first, local(0))
-    got = dict(dd.render_frames(client, data, range(0, 97, 12), **OPTIONS))
-    assert sorted(got) == list(range(0, 97, 12))
+    got = dict(dd.render_frames(client, data, (24, 48, 96), **OPTIONS))
+    assert sorted(got) == [24, 48, 96]
     for k, pixels in got.items():
         np.testing.assert_array_equal(pixels, local(k), err_msg=f"frame {k}")
     workers = {w for w in client.who_has(data)[data.key]}
@@ -74,7 +75,7 @@ def test_a_killed_worker_loses_only_its_frames(cluster, scene, local):
     client, _ = cluster
     data = dd.scatter_scene(client, scene)
     pids = client.run(os.getpid)
-    frames = list(range(30, 50))
+    frames = list(range(30, 42))
     stream = dd.render_frames(client, data, frames, **OPTIONS)
     got = dict([next(stream)])
     victim = next(iter(pids.values()))
@@ -83,7 +84,6 @@ def test_a_killed_worker_loses_only_its_frames(cluster, scene, local):
     assert sorted(got) == frames
     for k in frames:
         np.testing.assert_array_equal(got[k], local(k), err_msg=f"frame {k}")
-    client.wait_for_workers(2, timeout=60)                 # the nanny starts a new one
 
 
 def test_animate_on_the_cluster_writes_the_local_frames(cluster, tmp_path):

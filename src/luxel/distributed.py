@@ -30,7 +30,7 @@ import time
 
 from .errors import LuxelError
 
-CONNECT_TIMEOUT = 5.0  # seconds to reach a scheduler before giving up
+CONNECT_TIMEOUT = 3.0  # seconds to reach a scheduler before giving up
 
 
 def connect(workers=None, scheduler=None, timeout=CONNECT_TIMEOUT):
