@@ -357,7 +357,6 @@ class _Arrays:
             self.prefix += "_"
         self.values = {}      # placeholder -> (value, number count)
         self.spans = []       # (new start, new end, old start, old end, placeholder, rows)
-        self.nodes = set()    # ids of placeholder nodes met while converting
         self.new_starts = []
         self._lines = None
 
@@ -458,7 +457,6 @@ class _Arrays:
         entry = self.values.get(value)
         if entry is None or node.style not in (None, "") or node.tag != "tag:yaml.org,2002:str":
             raise _Fallback()
-        self.nodes.add(id(node))
         return entry
 
     def check_string(self, value):
