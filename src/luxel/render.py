@@ -35,7 +35,8 @@ def _size(name, value):
 RENDERERS = ("raster", "raytrace")
 
 #: Bytes per pixel of a frame: colour float32 x 3, depth float32, face int32, and the
-#: rasterizer's coverage int32 (its fragment buffers); the ray tracer has no coverage.
+#: rasterizer's coverage int32; the ray tracer has no coverage. (With multisampling the
+#: rasterizer keeps a face and a depth per sample, and the nearest sample's per pixel.)
 PIXEL_BYTES = {"raster": 24, "raytrace": 20}
 #: Bytes per vertex and per triangle of the tables a frame builds from the DrawList
 #: (clip and window coordinates, outcodes, snapped coordinates; set-up boxes, bins).
@@ -46,11 +47,11 @@ OVERHEAD_BYTES = 64 << 20
 
 def frame_bytes(width, height, renderer="raster", samples=1, vertices=0, triangles=0):
     """An estimate of the peak memory a render of width x height allocates: its per-pixel
-    buffers (PIXEL_BYTES; the rasterizer's fragment buffers once per sample) plus the
+    buffers (PIXEL_BYTES; the rasterizer's face and depth once per sample) plus the
     per-vertex and per-triangle tables and a fixed overhead."""
     per_pixel = PIXEL_BYTES[renderer]
     if renderer == "raster" and samples > 1:
-        per_pixel += 12 * (samples - 1)
+        per_pixel += 8 * (samples - 1) + 8
     return (width * height * per_pixel + vertices * VERTEX_BYTES + triangles * TRIANGLE_BYTES
             + OVERHEAD_BYTES)
 
