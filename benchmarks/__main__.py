@@ -8,7 +8,8 @@ Cases (a peer that is not installed is reported at the start and its side skippe
   raster    per-pixel Phong, one point light, z-buffer: luxel vs Mesa llvmpipe (moderngl,
             GLSL 330 computing luxel's eq. (26)); luxel's flat and Gouraud beside them.
   raytrace  Whitted ray tracing, a glass and a mirror sphere over a checkerboard, 1 sample
-            per pixel, depth 5, shadows: luxel vs POV-Ray 3.7 on the same scene.
+            per pixel, depth 5, shadows, and a glass cube showing total internal
+            reflection over an infinite floor at 640x480: luxel vs POV-Ray 3.7.
   primary   the dragon's primary rays: luxel's ray tracer (depth 0, no shadows) vs Embree.
   startup   `luxel render` of a small scene in a fresh process (warm and cold Numba cache)
             vs POV-Ray's whole process on the same scene.
@@ -255,6 +256,26 @@ def mirror_scene():
     return scene, camera
 
 
+def glass_cube_scene():
+    """A glass box (kt 0.9, ior 1.5) turned about y and tipped towards the camera over an
+    infinite checkered floor, one point light: seen through its top, the rays meet the
+    sides beyond the critical angle and are mirrored inside (total internal reflection)."""
+    scene = lx.Scene(ambient=(0.1,) * 3, background=(0.4, 0.5, 0.7))
+    board = lx.Texture.checker(squares=2, colors=((0.9, 0.88, 0.8), (0.15, 0.18, 0.3)),
+                               texels_per_square=1)
+    scene.add(lx.primitives.infinite_plane(),
+              lx.Material(diffuse=1, specular=0.2, shininess=20, texture=board,
+                          texture_filter="nearest", uv_scale=(0.5, 0.5)), name="floor")
+    scene.add(lx.primitives.cube(size=1.6),
+              lx.Material(diffuse=0, specular=0.6, shininess=150, transparency=0.9, ior=1.5),
+              transform=T.translate(0, 1.1, 0) @ T.rotate_x(np.radians(20))
+              @ T.rotate_y(np.radians(35)))
+    scene.add_light(lx.PointLight(position=(-3, 7, 4), intensity=(9, 9, 9), d0=1))
+    camera = lx.Camera(eye=(0.3, 3.4, 5.5), target=(0, 0.9, 0), fovy=np.radians(40), near=0.1,
+                       far=1e7)
+    return scene, camera
+
+
 def luxel_process(args, env=None):
     """Wall seconds of `python -m luxel ARGS` in a fresh process."""
     t = time.perf_counter()
@@ -265,9 +286,11 @@ def luxel_process(args, env=None):
 
 def case_raytrace(report, peers, quick, repeats, images):
     pov = peers["povray"][0]
-    width, height = (640, 360) if quick else (1920, 1080)
+    size = (640, 360) if quick else (1920, 1080)
     options = dict(renderer="raytrace", max_depth=5, samples=1, shadows=True)
-    for name, make in (("glass", glass_scene), ("mirror", mirror_scene)):
+    for name, make, (width, height) in (("glass sphere", glass_scene, size),
+                                        ("mirror sphere", mirror_scene, size),
+                                        ("glass cube", glass_cube_scene, (640, 480))):
         scene, camera = make()
         sides = {"luxel": lambda: timed(lx.render, scene, camera, width, height, **options)}
         pov_walls = []  # POV-Ray's whole process, each repetition
@@ -284,16 +307,16 @@ def case_raytrace(report, peers, quick, repeats, images):
         ours = frame.to_uint8()
         with tempfile.TemporaryDirectory() as folder:  # the whole luxel process on the YAML
             scene.cameras["main"] = camera
-            scene.to_file(Path(folder) / f"{name}.yaml")
+            scene.to_file(Path(folder) / "scene.yaml")
             out = Path(folder) / "out.png"
-            walls = [luxel_process(["render", Path(folder) / f"{name}.yaml", "--renderer",
+            walls = [luxel_process(["render", Path(folder) / "scene.yaml", "--renderer",
                                     "raytrace", "--max-depth", 5, "--width", width, "--height",
                                     height, "-o", out]) for _ in range(1 if quick else 3)]
             from PIL import Image
             same = np.array_equal(np.asarray(Image.open(out).convert("RGB")), ours)
         note = (f"whole process: luxel {statistics.median(walls):.2f} s" + ("" if same else
                 " (CLI image differs from lx.render's!)"))
-        case = f"raytrace {name} sphere {width}x{height}, depth 5, shadows"
+        case = f"raytrace {name} {width}x{height}, depth 5, shadows"
         if pov is None:
             report.row(case, luxel_ms, "POV-Ray (missing)", None, "", note)
             continue
@@ -302,7 +325,7 @@ def case_raytrace(report, peers, quick, repeats, images):
         report.row(case, luxel_ms, "POV-Ray trace", pov_ms, agreement_text(mad, frac, largest),
                    note + f", POV-Ray {statistics.median(pov_walls):.2f} s")
         report.check(case, "POV-Ray", mad)
-        save_pair(images, f"raytrace_{name}_{width}x{height}", ours, image)
+        save_pair(images, f"raytrace_{name.replace(' ', '_')}_{width}x{height}", ours, image)
 
 
 # ---------------------------------------------------------------- case 3: primary rays

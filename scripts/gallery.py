@@ -56,6 +56,9 @@ VARIANTS = {
     "glass_sphere": [("rasterized", {}), ("ray traced", RAY),
                      ("ray traced, Fresnel (Schlick)", dict(RAY, fresnel=True))],
     "orbit": [(f"frame {k}", dict(frame=k)) for k in (0, 16, 32, 48)],
+    "infinite_floor": [("rasterized", {}), ("ray traced", RAY)],
+    "glass_box": [("ray traced, max depth 1", dict(RAY, max_depth=1)),
+                  ("ray traced, max depth 5", RAY)],
 }
 #: The line under a strip (after "examples/NAME.yaml · ").
 CAPTIONS = {
@@ -66,10 +69,14 @@ CAPTIONS = {
     "mirror_sphere": "the same scene rasterized and ray traced",
     "glass_sphere": "the same scene rasterized and ray traced",
     "orbit": "frames of the animation: the camera orbits, the light sweeps, the ring turns",
+    "infinite_floor": "an infinite plane: the rasterizer's quad over the view, the ray "
+                      "tracer's exact plane and checker",
+    "glass_box": "an exact box: total internal reflection needs the deeper bounces",
 }
 #: Gallery order: these first, then any other example alphabetically.
 ORDER = ("shading_modes", "scene_graph", "transforms", "bunny", "teapot", "textured_cow",
-         "texture_filters", "bunny_shadows", "mirror_sphere", "glass_sphere", "orbit")
+         "texture_filters", "bunny_shadows", "mirror_sphere", "glass_sphere", "orbit",
+         "infinite_floor", "glass_box")
 
 #: lx.render's options as `luxel render` spells them (the CLI's defaults are render's).
 _FLAGS = {"shading": "--shading", "renderer": "--renderer", "samples": "--samples",

@@ -18,8 +18,10 @@ whole-process wall time. The mapping, term by term:
   (POV-Ray's phong is (R·V)^n with R the mirrored view ray, the same term, not
   multiplied by the pigment), reflection kr; transparency kt is `transmit kt` with
   `interior { ior }` (POV-Ray also scales ka and kd by 1 − kt: the same only for kd = 0).
-- analytic spheres are `sphere`s; every other mesh a `mesh2` in world space with its
-  vertex normals and (u, v), a checker texture a `uv_mapping checker`.
+- analytic spheres are `sphere`s, infinite planes (normal +y) `plane`s with their
+  checker as POV-Ray's 3D `checker` laid on the plane's (u, v) = (x, -z), cubes `box`es
+  under their `matrix`; every other mesh a `mesh2` in world space with its vertex normals
+  and (u, v), a checker texture a `uv_mapping checker`.
 - max_trace_level = max_depth + 1 (POV-Ray counts the primary ray as level 1),
   adc_bailout 0 (luxel has no bail-out), assumed_gamma 1 and File_Gamma 1 (linear).
 """
@@ -72,23 +74,34 @@ def _light(light, shadows):
             f"{'' if shadows else ' shadowless'} }}")
 
 
-def _texture(material):
+def _checker(material, plane_offset=None):
+    """POV-Ray's checker for a luxel checker texture: on a mesh2 through its (u, v), on a
+    +y plane at height plane_offset through (x, -z) (the plane's planar (u, v))."""
+    tex, kd = material.texture, np.asarray(material.diffuse, float)
+    checker = (tex.source or {}).get("checker")
+    if checker is None or material.uv_rotation != 0:
+        raise ValueError("only checker textures without uv_rotation are translated")
+    a, b = (np.asarray(c[:3], float) * kd for c in checker["colors"])
+    su, sv = np.asarray(material.uv_scale) * checker["squares"]
+    ou, ov = np.asarray(material.uv_offset) * checker["squares"]
+    if plane_offset is None:
+        return (f"uv_mapping checker rgb {_v(a)}, rgb {_v(b)} "
+                f"translate <{SMALL_TOLERANCE - ou:.9g}, {SMALL_TOLERANCE - ov:.9g}, 0> "
+                f"scale <{1 / su:.9g}, {1 / sv:.9g}, 1>")
+    # The 3D checker adds no tolerance (measured: with it, the squares' first 1e-3 took
+    # the colour of the square before); pattern y = 1/2 on the plane adds nothing.
+    return (f"checker rgb {_v(a)}, rgb {_v(b)} translate <{-ou:.9g}, {plane_offset - 0.5:.9g}, "
+            f"{-ov:.9g}> scale <{1 / su:.9g}, 1, {-1 / sv:.9g}>")
+
+
+def _texture(material, plane_offset=None):
     kd, ka = np.asarray(material.diffuse, float), np.asarray(material.ambient, float)
     ambient = np.divide(ka, kd, out=np.zeros(3), where=kd > 0)
     kt = float(np.mean(material.transparency))
-    tex = material.texture
-    if tex is None:
+    if material.texture is None:
         pigment = f"rgbt <{kd[0]:.9g}, {kd[1]:.9g}, {kd[2]:.9g}, {kt:.9g}>"
     else:
-        checker = (tex.source or {}).get("checker")
-        if checker is None or material.uv_rotation != 0:
-            raise ValueError("only checker textures without uv_rotation are translated")
-        a, b = (np.asarray(c[:3], float) * kd for c in checker["colors"])
-        su, sv = np.asarray(material.uv_scale) * checker["squares"]
-        ou, ov = np.asarray(material.uv_offset) * checker["squares"]
-        pigment = (f"uv_mapping checker rgb {_v(a)}, rgb {_v(b)} "
-                   f"translate <{SMALL_TOLERANCE - ou:.9g}, {SMALL_TOLERANCE - ov:.9g}, 0> "
-                   f"scale <{1 / su:.9g}, {1 / sv:.9g}, 1>")
+        pigment = _checker(material, plane_offset)
     finish = (f"ambient rgb {_v(ambient)} diffuse {1 if kd.any() else 0} "
               f"phong {float(np.mean(material.specular)):.9g} "
               f"phong_size {float(material.shininess):.9g} "
@@ -130,8 +143,19 @@ def scene_to_pov(scene, camera, width, height, max_depth=5, shadows=True):
         if node.mesh is None:
             continue
         sphere = _analytic_sphere(node, M)
+        source = node.mesh.source or {}
         if sphere is not None:
             out.append(f"sphere {{ {_v(sphere[0])}, {sphere[1]:.9g} {_texture(material)} }}")
+        elif source.get("primitive") == "infinite_plane":
+            n, offset = np.asarray(source["normal"], float), float(source["offset"])
+            if not (np.allclose(n, (0, 1, 0)) and np.allclose(M, np.eye(4))):
+                raise ValueError("only untransformed infinite planes facing +y are translated")
+            out.append(f"plane {{ <0, 1, 0>, {offset:.9g} {_texture(material, offset)} }}")
+        elif source.get("primitive") == "cube" and material.texture is None:
+            h = 0.5 * float(source["size"])
+            A = M[:3, :3] * h  # POV-Ray's matrix lists the images of x, y, z, then the origin
+            columns = ", ".join(f"{c:.17g}" for c in np.concatenate([A.T.ravel(), M[:3, 3]]))
+            out.append(f"box {{ <-1, -1, -1>, <1, 1, 1> matrix <{columns}> {_texture(material)} }}")
         else:
             out.append(_mesh2(node, M, material))
     return "\n".join(out) + "\n"

@@ -245,6 +245,7 @@ def run_job(job, terms=None):
             job["side"], job["shadows"], job["fresnel"], job["analytic"], job["progress"],
             terms)
         return Frame(color, depth, face_id, None, renderer="raytrace")
+    draw = draw.for_camera(camera, width / height)  # infinite planes, as quads in view
     color, fragments = render_raster(draw, camera, width, height, job["mode"],
                                      job["specular_model"], job["cull_backfaces"], background,
                                      job["samples"], job["edge_rgb"], terms)

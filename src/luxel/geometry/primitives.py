@@ -1,4 +1,4 @@
-"""Primitive meshes: sphere, cube, plane, cylinder, cone, torus.
+"""Primitive meshes: sphere, cube, plane, cylinder, cone, torus, infinite_plane.
 
 Every primitive is centred at the origin, has outward unit vertex normals,
 UVs in [0, 1]² (SPEC §5: v = 0 at the image's bottom row) and faces
@@ -26,11 +26,12 @@ import operator
 
 import numpy as np
 
+from luxel import _check
 from luxel._check import shown
 from luxel.errors import LuxelError
 from luxel.geometry.mesh import Mesh
 
-__all__ = ["sphere", "cube", "plane", "cylinder", "cone", "torus"]
+__all__ = ["sphere", "cube", "plane", "cylinder", "cone", "torus", "infinite_plane"]
 
 
 # ----------------------------------------------------------------- validation
@@ -301,3 +302,41 @@ def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments
     return Mesh(positions, _grid_faces(nv + 1, nu + 1), normals, uvs, name="torus",
                 source={"primitive": "torus", "major_radius": R, "minor_radius": r,
                         "major_segments": nu, "minor_segments": nv})
+
+
+def plane_frame(normal, offset):
+    """(origin, u axis, v axis) of infinite_plane(normal, offset): origin = offset n, and
+    the unit axes that the shortest rotation taking +y to n makes of +x and -z (so the
+    plane with n = +y has the UVs of `plane`: u along +x, v along -z; u x v = n)."""
+    n = np.asarray(normal, np.float64)
+    x, y, back = np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, -1.0])
+    if n @ y < -0.5:  # near -y: half a turn about x first (Rodrigues' form divides by 1 + c)
+        x, y, back = x, -y, -back
+    k = np.cross(y, n)
+    K = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    R = np.eye(3) + K + K @ K / (1.0 + float(n @ y))  # the shortest rotation taking y to n
+    u, v = R @ x, R @ back
+    return offset * np.asarray(normal, np.float64), u / np.linalg.norm(u), v / np.linalg.norm(v)
+
+
+def infinite_plane(normal=(0, 1, 0), offset=0.0) -> Mesh:
+    """The plane n . x = offset (n normalised), without edges, facing n.
+
+    Planar UVs in world units: (u, v) = ((x - o) . U, (x - o) . V) with o = offset n and
+    U, V the axes of `plane_frame` (for n = +y: u = x, v = -z, as `plane`), so a texture
+    repeats once per unit (scale it with the material's uv_scale).
+
+    The ray tracer traces it exactly (and a checker texture on it as the exact pattern);
+    the rasterizer draws it as a quad it builds per camera over what the camera sees
+    (`scene.DrawList.for_camera`). The Mesh itself is that quad's stand-in: a unit
+    square about o.
+    """
+    n = _check.unit("infinite_plane", "normal", normal)
+    d = _check.number("infinite_plane", "offset", offset)
+    o, u, v = plane_frame(n, d)
+    corner = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
+    positions = o + corner[:, :1] * u + corner[:, 1:] * v
+    return Mesh(positions, [[0, 1, 2], [0, 2, 3]], np.tile(n, (4, 1)), corner,
+                name="infinite_plane",
+                source={"primitive": "infinite_plane", "normal": [float(c) for c in n],
+                        "offset": d})

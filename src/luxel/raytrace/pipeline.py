@@ -1,6 +1,7 @@
 """From a Scene to traced pixels: gather the geometry, build the BVH, trace row bands.
 
-    prepare (spheres + triangles + BVH) → camera rays → trace (trace.py) → Frame
+    prepare (spheres + planes and boxes + triangles + BVH) → camera rays → trace (trace.py)
+    → Frame
 """
 
 import math
@@ -9,8 +10,10 @@ import weakref
 import numba
 import numpy as np
 
-from ..shading.illumination import MAT_TRANSPARENCY
+from ..geometry.primitives import plane_frame
+from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY
 from .bvh import build_bvh
+from .shapes import SHAPE_SIZE, pack_box, pack_plane
 from .trace import render_rows
 
 BANDS = 32  # row bands traced one after another, so a progress callback can report
@@ -30,30 +33,82 @@ def _analytic_sphere(node, M):
     return M[:3, 3], float(source.get("radius", 1.0)) * scale, A / scale
 
 
+def _analytic_plane(draw, node, M, material, face_id):
+    """The shapes.py row of an infinite_plane primitive under M (None for any other mesh):
+    its plane and (u, v) frame carried by M, and its material's checker if it has one."""
+    source = node.mesh.source or {}
+    if source.get("primitive") != "infinite_plane":
+        return None
+    origin, u, v = plane_frame(np.asarray(source["normal"], float), float(source["offset"]))
+    A = M[:3, :3]
+    origin, u, v = A @ origin + M[:3, 3], A @ u, A @ v
+    normal = np.cross(u, v)
+    normal /= np.linalg.norm(normal)
+    checker = None
+    tex = int(draw.materials[material, MAT_TEXTURE])
+    spec = (draw.textures[tex].source or {}).get("checker") if tex >= 0 else None
+    if spec is not None:
+        colours = [tuple(c) + (1.0,) * (4 - len(c)) for c in spec["colors"]]
+        checker = (spec["squares"], colours[0], colours[1])
+    return pack_plane(material, face_id, normal, float(normal @ origin), origin, u, v, checker)
+
+
+def _analytic_box(node, M, material, face_id):
+    """The shapes.py row of a cube primitive under an invertible affine M (else None)."""
+    source = node.mesh.source or {}
+    if source.get("primitive") != "cube" or not np.allclose(M[3], (0, 0, 0, 1)):
+        return None
+    h = 0.5 * float(source.get("size", 2.0))
+    to_world = M @ np.diag([h, h, h, 1.0])
+    if abs(np.linalg.det(to_world[:3, :3])) < 1e-300:
+        return None
+    return pack_box(material, face_id, to_world)
+
+
 def prepare_geometry(draw, analytic):
     """The geometry tuple trace.py reads: BVH arrays over the triangles, the meshes'
-    vertex attributes, the faces (with material and flat flag), and the analytic spheres (centre (S, 3), radius (S,), material
-    (S,), frame (S, 9) local→world rotation, row-major)."""
+    vertex attributes, the faces (with material and flat flag), the analytic spheres
+    (centre (S, 3), radius (S,), material (S,), frame (S, 9) local→world rotation,
+    row-major) and the other analytic shapes (K, SHAPE_SIZE) (shapes.py) — and face_ids,
+    the DrawList face of each face id the tracer reports. Infinite planes are always
+    exact (they have no triangles to trace); spheres and boxes when ``analytic``."""
     keep = np.ones(len(draw.faces), bool)
-    centres, radii, materials, frames = [], [], [], []
-    if analytic:
-        for node, M, start, end in draw.parts:
-            sphere = _analytic_sphere(node, M)
-            if sphere is None or end == start:
-                continue
+    centres, radii, materials, frames, shapes, shape_faces = [], [], [], [], [], []
+    n_faces = len(draw.faces)
+    for node, M, start, end in draw.parts:
+        if end == start:
+            continue
+        material = draw.face_material[start]
+        # Shapes report face ids after the BVH's (fewer than n_faces), mapped below.
+        first_id = n_faces + sum(len(f) for f in shape_faces)
+        row = _analytic_plane(draw, node, M, material, first_id)
+        if row is None and analytic:
+            row = _analytic_box(node, M, material, first_id)
+        if row is not None:
             keep[start:end] = False
-            centres.append(sphere[0])
-            radii.append(sphere[1])
-            materials.append(draw.face_material[start])
-            frames.append(sphere[2].ravel())
+            shapes.append(row)
+            shape_faces.append(np.arange(start, end))
+            continue
+        sphere = _analytic_sphere(node, M) if analytic else None
+        if sphere is None:
+            continue
+        keep[start:end] = False
+        centres.append(sphere[0])
+        radii.append(sphere[1])
+        materials.append(material)
+        frames.append(sphere[2].ravel())
     faces = np.ascontiguousarray(draw.faces[keep]) if not keep.all() else draw.faces
     bvh = build_bvh(draw.positions, faces)
     # The BVH reports faces of `faces`; map them back to DrawList faces.
     face_ids = np.nonzero(keep)[0].astype(np.int32)
+    mapped = np.zeros(n_faces + sum(len(f) for f in shape_faces), np.int32)
+    mapped[:len(face_ids)] = face_ids
+    mapped[n_faces:] = np.concatenate(shape_faces) if shape_faces else []
     return (*bvh, draw.positions, draw.normals, draw.uvs, draw.faces[face_ids],
             draw.face_material[face_ids], draw.face_flat[face_ids],
             np.array(centres, np.float64).reshape(-1, 3), np.array(radii, np.float64),
-            np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9)), face_ids
+            np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9),
+            np.array(shapes, np.float64).reshape(-1, SHAPE_SIZE)), mapped
 
 
 _PREPARED = {}  # (id(positions), id(faces), analytic) -> (weakrefs, prepared)

@@ -7,7 +7,8 @@ weighted by how much of it reaches the point along a shadow ray. The recursion i
 explicit stack of pending rays, each with the weight (product of kr / kt on its way
 from the eye) its colour is added with — the same sum, no Python recursion.
 
-Geometry: triangle meshes through a BVH (bvh.py), and analytic spheres: a node whose
+Geometry: triangle meshes through a BVH (bvh.py), analytic planes and boxes (shapes.py),
+and analytic spheres: a node whose
 mesh is ``lx.primitives.sphere(...)`` and whose transform keeps it round (rotation,
 uniform scale, translation) is traced as the exact sphere, with the exact normal at
 every point — the notes' brute-force shading (SPEC §4). ``analytic=False`` traces its
@@ -34,10 +35,13 @@ from ..shading.vec import cross, dot, normalize, reflect, refract, sub
 from .borrow import borrow
 from .bvh import STACK_SIZE, any_hit_stack, closest_hit_stack
 from .intersect import ray_sphere
+from .shapes import (SHAPE_MATERIAL, checker_colour, has_checker, intersect_shape, shape_face_id,
+                     shape_normal, shape_point, shape_uv, shape_uv_density)
 
 MISS = 0
 TRIANGLE = 1
 SPHERE = 2
+SHAPE = 3  # a plane or a box of shapes.py
 
 STACK = 64          # pending rays per pixel; a ray pushes at most two, so depth <= 30 fits
 STACK_FIELDS = 14   # origin (3), direction (3), weight (3), depth, tmin, tmax, cone width,
@@ -57,7 +61,7 @@ ANALYTIC_ID = -2    # Frame.face_id of a pixel that sees an analytic sphere
 OFFSET = 2.0 ** -36
 
 
-# Per-ray helpers that take the whole geometry tuple (16 arrays) are inlined: Numba passes
+# Per-ray helpers that take the whole geometry tuple (17 arrays) are inlined: Numba passes
 # an array as ~9 separate words, so a call would copy ~140 words each time — measured,
 # that copying was a third of a glass-sphere pixel's time.
 
@@ -65,7 +69,7 @@ OFFSET = 2.0 ** -36
 def nearest_hit(o, d, tmin, tmax, geometry, scratch):
     """The closest surface along o + t d, tmin < t < tmax → (t, kind, index, b1, b2).
     scratch: the BVH traversal stacks (int32 (STACK_SIZE,), float64 (STACK_SIZE,))."""
-    lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, _, _ = geometry
+    lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, _, _, shapes = geometry
     t, face, b1, b2 = closest_hit_stack(lo, hi, first, count, order, tri, o, d, tmin, tmax,
                                         scratch[0], scratch[1])
     kind = TRIANGLE if face >= 0 else MISS
@@ -75,12 +79,18 @@ def nearest_hit(o, d, tmin, tmax, geometry, scratch):
         ts = ray_sphere(o, d, (centres[s, 0], centres[s, 1], centres[s, 2]), radii[s], tmin, limit)
         if ts < limit:
             t, kind, index, limit = ts, SPHERE, s, ts
+    for s in range(shapes.shape[0]):  # b1 is the face of a shape that was hit
+        ts, side = intersect_shape(shapes[s], o, d, tmin, limit)
+        if ts < limit:
+            t, kind, index, limit, b1 = ts, SHAPE, s, ts, float(side)
     return t, kind, index, b1, b2
 
 
 @njit(cache=True, inline="always")
 def material_of(kind, index, geometry):
-    """The material index of a (TRIANGLE or SPHERE) hit."""
+    """The material index of a (TRIANGLE, SPHERE or SHAPE) hit."""
+    if kind == SHAPE:
+        return int(geometry[16][index, SHAPE_MATERIAL])
     return geometry[14][index] if kind == SPHERE else geometry[10][index]
 
 
@@ -88,7 +98,10 @@ def material_of(kind, index, geometry):
 def surface(kind, index, b1, b2, P, geometry):
     """At hit point P: (geometric normal, shading normal, material index)."""
     _, _, _, _, _, _, positions, normals, _, faces, face_material, face_flat, centres, _, \
-        sphere_material, _ = geometry
+        sphere_material, _, shapes = geometry
+    if kind == SHAPE:
+        n = shape_normal(shapes[index], int(b1))
+        return n, n, int(shapes[index, SHAPE_MATERIAL])
     if kind == SPHERE:
         n = normalize(sub(P, (centres[index, 0], centres[index, 1], centres[index, 2])))
         return n, n, sphere_material[index]
@@ -111,8 +124,10 @@ def hit_point(o, d, t, kind, index, b1, b2, geometry):
     """The hit point of o + t d and M, the magnitude of the numbers it is computed from
     (see OFFSET). It is recomputed from the surface, not the ray, so its error is a few
     ulps of M whatever the ray's origin: a triangle's from its barycentrics (Wächter and
-    Binder), a sphere's projected onto the sphere (pbrt)."""
-    _, _, _, _, _, _, positions, _, _, faces, _, _, centres, radii, _, _ = geometry
+    Binder), a sphere's projected onto the sphere (pbrt), a shape's onto its face."""
+    _, _, _, _, _, _, positions, _, _, faces, _, _, centres, radii, _, _, shapes = geometry
+    if kind == SHAPE:
+        return shape_point(shapes[index], int(b1), o, d, t)
     if kind == SPHERE:
         c = (centres[index, 0], centres[index, 1], centres[index, 2])
         v = sub((o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2]), c)
@@ -133,7 +148,9 @@ def hit_point(o, d, t, kind, index, b1, b2, geometry):
 @njit(cache=True)
 def surface_uv(kind, index, b1, b2, P, geometry):
     """The (u, v) of the surface at hit point P (only textured materials need it)."""
-    _, _, _, _, _, _, _, _, uvs, faces, _, _, centres, _, _, sphere_frame = geometry
+    _, _, _, _, _, _, _, _, uvs, faces, _, _, centres, _, _, sphere_frame, shapes = geometry
+    if kind == SHAPE:
+        return shape_uv(shapes[index], int(b1), P)
     if kind == SPHERE:
         n = normalize(sub(P, (centres[index, 0], centres[index, 1], centres[index, 2])))
         # Local coordinates of the primitive, for its (u, v) (geometry.primitives.sphere).
@@ -187,7 +204,7 @@ def _beyond_cut_outs(o, d, tmax, geometry, scratch, materials, textures, hit):
 
 
 @njit(cache=True, inline="always")
-def footprint(kind, index, P, geometry, material, cone, cos_incidence):
+def footprint(kind, index, b1, P, geometry, material, cone, cos_incidence):
     """ρ of SPEC §5's trilinear level of detail, from a ray cone (Akenine-Möller et al.,
     2019) instead of screen-space derivatives: texels per world unit × the cone's width
     at P, stretched by 1/cos of the incidence angle — the rasterizer's ρ for a primary ray.
@@ -196,10 +213,13 @@ def footprint(kind, index, P, geometry, material, cone, cos_incidence):
     the sphere's (u, v) map at P; the material's uv transform scales the uv area by its
     determinant (the caller multiplies by the texture's width, so this is in uv units).
     """
-    _, _, _, _, _, _, positions, _, uvs, faces, _, _, centres, radii, _, sphere_frame = geometry
+    _, _, _, _, _, _, positions, _, uvs, faces, _, _, centres, radii, _, sphere_frame, shapes = \
+        geometry
     m = MAT_UV
     uv_scale = abs(material[m] * material[m + 4] - material[m + 1] * material[m + 3])
-    if kind == SPHERE:
+    if kind == SHAPE:
+        density = uv_scale * shape_uv_density(shapes[index], int(b1))
+    elif kind == SPHERE:
         f = sphere_frame[index]
         c = (centres[index, 0], centres[index, 1], centres[index, 2])
         n = normalize(sub(P, c))
@@ -286,30 +306,34 @@ def transmission(P, light, geometry, materials, textures, tmin, scratch, see_thr
 def _through_spheres(P, L, tmin, end, geometry, materials, stack):
     """`transmission`'s walk along P + t L, tmin < t < end, when every triangle is opaque
     and nothing is cut out: the same steps and the same answer, but a triangle anywhere
-    before the next sphere ends it — found by an any-hit BVH query, which stops at the
+    before the next sphere or shape ends it — found by an any-hit BVH query, which stops at the
     first triangle, where the general walk needs the nearest.
 
-    A step of the general walk takes the nearest hit in (near, end); spheres lose ties
-    to triangles there (`nearest_hit`), so a triangle ends the walk exactly when one
+    A step of the general walk takes the nearest hit in (near, end); spheres and shapes
+    lose ties to triangles there (`nearest_hit`), so a triangle ends the walk exactly when one
     lies at t <= t_sphere (t < end with no sphere ahead)."""
-    lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, sphere_material, _ = \
-        geometry
+    lo, hi, first, count, order, tri, _, _, _, _, _, _, centres, radii, sphere_material, _, \
+        shapes = geometry
     light_left = (1.0, 1.0, 1.0)  # per channel
     near = tmin
     for _ in range(SHADOW_STEPS):
         ts = end
-        s = -1
-        for k in range(radii.shape[0]):  # the nearest sphere ahead (the first on ties)
+        m = -1  # the material of the nearest sphere or shape ahead (the first on ties)
+        for k in range(radii.shape[0]):
             t = ray_sphere(P, L, (centres[k, 0], centres[k, 1], centres[k, 2]), radii[k], near,
                            ts)
             if t < ts:
-                ts, s = t, k
-        bound = np.nextafter(ts, math.inf) if s >= 0 else end  # t < bound: t <= ts
+                ts, m = t, sphere_material[k]
+        for k in range(shapes.shape[0]):
+            t = intersect_shape(shapes[k], P, L, near, ts)[0]
+            if t < ts:
+                ts, m = t, int(shapes[k, SHAPE_MATERIAL])
+        bound = np.nextafter(ts, math.inf) if m >= 0 else end  # t < bound: t <= ts
         if any_hit_stack(lo, hi, first, count, order, tri, P, L, near, bound, stack):
             return (0.0, 0.0, 0.0)
-        if s < 0:
+        if m < 0:
             return light_left
-        light_left = _filtered(light_left, materials[sphere_material[s]])
+        light_left = _filtered(light_left, materials[m])
         if light_left == (0.0, 0.0, 0.0):
             return light_left
         near = ts
@@ -460,6 +484,8 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
                 _add_path(terms, pixel, path, w, background)
             continue
         P, magnitude = hit_point(o, d, t, kind, index, b1, b2, geometry)
+        if depth == 0 and kind == SHAPE:
+            first_id = shape_face_id(geometry[16][index], int(b1), P)
         ng, n, m = surface(kind, index, b1, b2, P, geometry)
         entering, ng, n = _orient(d, ng, n)
         material = materials[m]
@@ -482,10 +508,14 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         if tex >= 0:
             u, v = surface_uv(kind, index, b1, b2, P, geometry)
             tu, tv = material_uv(material, u, v)
-            rho = footprint(kind, index, P, geometry, material, cone, abs(dot(D, n)))
-            texel = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
-                           int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), tu, tv,
-                           rho / table[tex, 0, 1], 0.0, 0.0, 0.0)
+            rho = footprint(kind, index, b1, P, geometry, material, cone, abs(dot(D, n)))
+            if kind == SHAPE and has_checker(geometry[16][index]):  # the exact pattern
+                texel = checker_colour(geometry[16][index], tu, tv, int(material[MAT_WRAP_S]),
+                                       int(material[MAT_WRAP_T]))
+            else:
+                texel = sample(texels, table, n_levels, tex, int(material[MAT_FILTER]),
+                               int(material[MAT_WRAP_S]), int(material[MAT_WRAP_T]), tu, tv,
+                               rho / table[tex, 0, 1], 0.0, 0.0, 0.0)
             local = modulate(texel, base, extra)
         else:
             local = (base[0] + extra[0], base[1] + extra[1], base[2] + extra[2])

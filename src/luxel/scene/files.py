@@ -44,6 +44,7 @@ The format
     meshes:
       ball: {primitive: sphere, radius: 1, slices: 48}   # the primitive's keyword arguments
       floor: {primitive: plane, width: 20, depth: 20}
+      ground: {primitive: infinite_plane, normal: [0, 1, 0], offset: 0}   # no edges; planar uv
       bunny: {file: models/bunny.ply}                    # relative to this file's folder
       teapot: {file: luxel:teapot.obj, weld: true}       # shipped with luxel; normals welded
       tri: {positions: [[0, 0, 0], [1, 0, 0], [0, 1, 0]], faces: [[0, 1, 2]]}  # + normals, uvs
@@ -1040,7 +1041,8 @@ def _primitive_spec(name):
     fields = {"primitive": (Literal[name], ...)}
     for p in inspect.signature(getattr(primitives, name)).parameters.values():
         d = p.default
-        kind = _Bool if isinstance(d, bool) else _Int if isinstance(d, int) else _Num
+        kind = (_Bool if isinstance(d, bool) else _Int if isinstance(d, int)
+                else _Vec3 if isinstance(d, tuple) else _Num)
         fields[p.name] = (kind, ...) if d is inspect.Parameter.empty else (Optional[kind], None)
     return create_model(f"_{name.title()}Spec", __base__=_Spec, **fields)
 

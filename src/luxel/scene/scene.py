@@ -4,7 +4,7 @@
 the way up) and returns one world-space ``DrawList`` — the input of both renderers.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -128,6 +128,37 @@ class DrawList:
             self.vertices = interleave_vertices(self.positions, self.normals, self.uvs)
         if self.packed_textures is None:
             self.packed_textures = pack_for_kernels(self.textures)
+
+    def for_camera(self, camera, aspect):
+        """This DrawList as the rasterizer draws it through ``camera``: each infinite plane
+        (``primitives.infinite_plane``, whose mesh is a stand-in square) becomes the quad
+        of its plane that covers what the camera sees — the bounding rectangle, in the
+        plane's (u, v), of the view frustum's eight corners projected onto the plane (the
+        frustum's section lies inside it), with those (u, v). The rasterizer's clipping
+        then cuts it to the frustum. Without infinite planes, this DrawList itself."""
+        planes = [(M, start) for node, M, start, end in self.parts
+                  if (node.mesh.source or {}).get("primitive") == "infinite_plane"]
+        if not planes:
+            return self
+        ndc = np.array([[x, y, z, 1.0] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)])
+        corners = ndc @ np.linalg.inv(camera.projection_matrix(aspect) @ camera.view_matrix()).T
+        corners = corners[:, :3] / corners[:, 3:]
+        positions, uvs = self.positions.copy(), self.uvs.copy()
+        for M, start in planes:
+            # The stand-in's corners 0, 1, 3 are origin + (u, v) for (-1/2, -1/2), (1/2, -1/2)
+            # and (-1/2, 1/2) in the plane's frame (geometry.primitives.infinite_plane).
+            i = self.faces[start]
+            a, b, d = (self.positions[k] for k in (i[0], i[1], self.faces[start + 1][2]))
+            U, V = b - a, d - a
+            origin = a + 0.5 * (U + V)
+            G = np.linalg.inv([[U @ U, U @ V], [U @ V, V @ V]])
+            uv = ((corners - origin) @ np.stack([U, V], 1)) @ G   # frame coordinates
+            lo, hi = uv.min(0), uv.max(0)
+            square = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+            vertex = [i[0], i[1], i[2], self.faces[start + 1][2]]
+            positions[vertex] = origin + square[:, :1] * U + square[:, 1:] * V
+            uvs[vertex] = square
+        return replace(self, positions=positions, uvs=uvs, vertices=None)
 
 
 def pack_for_kernels(textures):
