@@ -25,9 +25,9 @@ camera:
 ambient: 0.1
 background: [0.42, 0.55, 0.78]
 lights:
-  - {type: point, position: [-5, 8, 6], intensity: [11, 10.4, 9.6], d0: 1}
+  - {type: point, position: [-5, 8, 6], intensity: [7, 6.6, 6.1], d0: 1}
   - {type: point, position: [6, 3, 3], intensity: [2.2, 2.6, 3.4], d0: 1}
-  - {type: directional, direction: [0.4, -1, -0.3], intensity: 0.4}    # no fall-off: lights the far floor
+  - {type: directional, direction: [0.4, -1, -0.3], intensity: 0.3}    # no fall-off: lights the far floor
 textures:
   board: {checker: {squares: 2, colors: [[0.9, 0.88, 0.8], [0.12, 0.15, 0.28]], texels_per_square: 16}}
 materials:
