@@ -59,7 +59,7 @@ def chrome(profile):
     return webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=options)
 
 
-def wait_frames(driver, n, timeout=120):
+def wait_frames(driver, n, timeout=900):  # a first frame may compile the kernels
     end = time.monotonic() + timeout
     while time.monotonic() < end:
         if (driver.execute_script("return window.luxelViewer && window.luxelViewer.frames")

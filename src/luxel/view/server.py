@@ -135,8 +135,8 @@ def build_app(make_session, token):
                     worker.refuse("binary messages are not part of the protocol")
         except WebSocketDisconnect:
             pass
-        finally:
-            await asyncio.to_thread(worker.close)
+        finally:  # the worker ends by itself: at its next wait, band or send
+            worker.close(timeout=0)
 
     routes = [Route("/", page), WebSocketRoute("/ws", frames),
               Mount("/static", StaticFiles(directory=STATIC), name="static")]
