@@ -6,7 +6,9 @@
 
 Cases (a peer that is not installed is reported at the start and its side skipped):
   raster    per-pixel Phong, one point light, z-buffer: luxel vs Mesa llvmpipe (moderngl,
-            GLSL 330 computing luxel's eq. (26)); luxel's flat and Gouraud beside them.
+            GLSL 330 computing luxel's eq. (26)); luxel's flat and Gouraud beside them; 4x
+            MSAA in both (llvmpipe's resolved by glBlitFramebuffer); the light shadowed by
+            luxel's cube shadow map beside the unshadowed frame.
   raytrace  Whitted ray tracing, a glass and a mirror sphere over a checkerboard, 1 sample
             per pixel, depth 5, shadows, and a glass cube showing total internal
             reflection over an infinite floor at 640x480: luxel vs POV-Ray 3.7.
@@ -165,21 +167,32 @@ def case_raster(report, peers, quick, repeats, images):
     for name, mesh in load_meshes(["bunny"] if quick else ["bunny", "dragon"]).items():
         scene, camera = scene_with(mesh), camera_for(mesh)
         (node,), light = scene.root.children, scene.lights[0]
-        gl = None
+        gl = gl4 = None
         if gl_module is not None:  # the draw list is the scene in world space: what GL draws
-            gl = gl_module.Phong(scene.flatten(), light, node.material, scene.ambient,
-                                 scene.background)
+            gl, gl4 = (gl_module.Phong(scene.flatten(), light, node.material, scene.ambient,
+                                       scene.background, samples=n) for n in (0, 4))
         for width, height in sizes:
             sides = {m: (lambda m=m: timed(lx.render, scene, camera, width, height, shading=m))
                      for m in ("phong", "flat", "gouraud")}
+            sides["msaa4"] = lambda: timed(lx.render, scene, camera, width, height, samples=4)
+            sides["shadowed"] = lambda: timed(lx.render, scene, camera, width, height,
+                                              shadows=True)
             if gl is not None:
                 sides["gl"] = lambda: (lambda r: (r, r[2]))(gl.frame(camera, width, height))
+                sides["gl4"] = lambda: (lambda r: (r, r[2]))(gl4.frame(camera, width, height))
             got = alternate(sides, RASTER_REPEATS * repeats)  # short frames: more turns
             frame, luxel_ms = got["phong"]
             note = f"flat {ms(got['flat'][1])}, gouraud {ms(got['gouraud'][1])} ms"
             case = f"raster phong {name} {mesh.triangle_count // 1000}k {width}x{height}"
+            msaa_ms, shadow_ms = got["msaa4"][1], got["shadowed"][1]
+            msaa_case = f"raster phong 4x MSAA {name} {width}x{height}"
+            msaa_note = f"luxel 4x / 1x = {msaa_ms / luxel_ms:.2f}"
+            report.row(f"raster phong, point light shadowed (cube map) {name} {width}x{height}",
+                       shadow_ms, "luxel unshadowed", luxel_ms, "",
+                       f"shadowed / unshadowed = {shadow_ms / luxel_ms:.2f}")
             if gl is None:
                 report.row(case, luxel_ms, "llvmpipe (missing)", None, "", note)
+                report.row(msaa_case, msaa_ms, "llvmpipe (missing)", None, "", msaa_note)
                 continue
             (image, covered, _), gl_ms = got["gl"]
             ours = frame.to_uint8()
@@ -190,8 +203,16 @@ def case_raster(report, peers, quick, repeats, images):
                        agreement_text(mad, frac, largest) + f", coverage ≠ {cover} px", note)
             report.check(case, "llvmpipe", mad)
             save_pair(images, f"raster_{name}_{width}x{height}", ours, image)
+            (image4, _, _), gl4_ms = got["gl4"]
+            ours4 = got["msaa4"][0].to_uint8()
+            near = float((np.abs(ours4.astype(np.int16) - image4).max(axis=-1) <= 2).mean())
+            report.row(msaa_case, msaa_ms, "llvmpipe 4x MSAA", gl4_ms,
+                       f"{100 * near:.2f} % of pixels within 2/255",
+                       msaa_note + f"; llvmpipe 4x / 1x = {gl4_ms / gl_ms:.2f}")
+            save_pair(images, f"raster_msaa4_{name}_{width}x{height}", ours4, image4)
         if gl is not None:
             gl.release()
+            gl4.release()
 
 
 # ---------------------------------------------------------------- case 2: ray tracer

@@ -1,10 +1,14 @@
 # bunny_shadows.yaml — the Stanford bunny casting two coloured shadows: shadow rays (SPEC §6).
 #
 # What it teaches:
-#   - Shadows need the ray tracer: at every visible point it casts one shadow ray per
-#     light and counts that light's term of eq. (26) only if nothing opaque lies in
-#     between. The rasterizer shades each triangle on its own, so the same scene
-#     rasterized has no shadows at all — compare the two.
+#   - Two ways to the same shadows. The ray tracer casts one shadow ray per light at
+#     every visible point and counts that light's term of eq. (26) only if nothing opaque
+#     lies in between. The rasterizer shades each triangle on its own, so it has no
+#     shadows unless asked (--shadows): then it first renders the scene's depth as each
+#     light sees it (a shadow map: a cube of six for a point light) and drops a light's
+#     term where the point lies behind what its map saw (less a small bias, so a surface
+#     does not shadow itself). Compare the three pictures: no shadows, shadow maps,
+#     shadow rays.
 #   - Coloured lights make coloured shadows. An orange light on the left and a cyan one
 #     on the right add up to about white on the floor where both reach it (eq. 26 sums
 #     the lights per channel). The bunny hides the floor behind it from one light at a
@@ -18,6 +22,7 @@
 #     hierarchy (BVH) once, so that each ray is tested against a few of them, not all.
 #
 #     luxel render examples/bunny_shadows.yaml --renderer raytrace --samples 4 -o bunny_shadows.png
+#     luxel render examples/bunny_shadows.yaml --shadows --samples 4 -o bunny_shadow_maps.png
 #     luxel render examples/bunny_shadows.yaml -o bunny_no_shadows.png      # rasterized
 camera:
   eye: [0, 4.2, 8.8]

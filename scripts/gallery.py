@@ -50,7 +50,14 @@ VARIANTS = {
                       ("Phong", dict(shading="phong"))],
     "textured_cow": [("rasterized", {}), ("ray traced", RAY)],
     "texture_filters": [("left to right: nearest | bilinear | trilinear", {})],
-    "bunny_shadows": [("rasterized", {}), ("ray traced", RAY)],
+    "bunny_shadows": [("rasterized, no shadows", {}),
+                      ("rasterized, shadow maps", dict(shadows=True, samples=4)),
+                      ("ray traced, shadow rays", RAY)],
+    "multisampling": [("1 sample", {}), ("4x MSAA", dict(samples=4)),
+                      ("16x MSAA", dict(samples=16))],
+    "wireframe": [("Gouraud + edges", dict(shading="gouraud", edges=True)),
+                  ("Phong + edges", dict(shading="phong", edges=True)),
+                  ("wireframe", dict(shading="wireframe"))],
     "mirror_sphere": [("rasterized", {}), ("ray traced, max depth 1", dict(RAY, max_depth=1)),
                       ("ray traced, max depth 5", RAY)],
     "glass_sphere": [("rasterized", {}), ("ray traced", RAY),
@@ -65,7 +72,9 @@ CAPTIONS = {
     "shading_modes": "the same scene under each shading mode",
     "textured_cow": "an image texture, rasterized and ray traced",
     "texture_filters": "one checker texture, three texture_filter settings",
-    "bunny_shadows": "the same scene rasterized and ray traced",
+    "bunny_shadows": "no shadows, shadow maps (rasterized) and shadow rays (ray traced)",
+    "multisampling": "a crop rendered at 80 x 60, enlarged 4x pixel by pixel",
+    "wireframe": "a coarse sphere's triangles over Gouraud and Phong shading, and alone",
     "mirror_sphere": "the same scene rasterized and ray traced",
     "glass_sphere": "the same scene rasterized and ray traced",
     "orbit": "frames of the animation: the camera orbits, the light sweeps, the ring turns",
@@ -73,10 +82,13 @@ CAPTIONS = {
                       "tracer's exact plane and checker",
     "glass_box": "an exact box: total internal reflection needs the deeper bounces",
 }
+#: Examples whose panels are rendered this many times smaller and enlarged pixel by pixel
+#: (nearest neighbour), to show what happens inside pixels.
+ZOOM = {"multisampling": 4}
 #: Gallery order: these first, then any other example alphabetically.
-ORDER = ("shading_modes", "scene_graph", "transforms", "bunny", "teapot", "textured_cow",
-         "texture_filters", "bunny_shadows", "mirror_sphere", "glass_sphere", "orbit",
-         "infinite_floor", "glass_box")
+ORDER = ("shading_modes", "wireframe", "scene_graph", "transforms", "bunny", "teapot",
+         "textured_cow", "texture_filters", "multisampling", "bunny_shadows", "mirror_sphere",
+         "glass_sphere", "orbit", "infinite_floor", "glass_box")
 
 #: lx.render's options as `luxel render` spells them (the CLI's defaults are render's).
 _FLAGS = {"shading": "--shading", "renderer": "--renderer", "samples": "--samples",
@@ -95,7 +107,10 @@ def variants(name):
 
 
 def panel_size(name):
-    return (WIDTH, HEIGHT) if len(variants(name)) == 1 else (PANEL_WIDTH, PANEL_HEIGHT)
+    """The size each panel is rendered at (before ZOOM's enlargement)."""
+    width, height = (WIDTH, HEIGHT) if len(variants(name)) == 1 else (PANEL_WIDTH, PANEL_HEIGHT)
+    zoom = ZOOM.get(name, 1)
+    return width // zoom, height // zoom
 
 
 def title(text, fallback):
@@ -125,7 +140,9 @@ def render_example(path):
             camera = auto_camera(scene)
         else:
             camera = next(iter(scene.cameras.values()))
-        panels.append(lx.render(scene, camera, width, height, **options).to_uint8())
+        zoom = ZOOM.get(path.stem, 1)
+        panels.append(lx.render(scene, camera, width, height, **options).to_uint8()
+                      .repeat(zoom, axis=0).repeat(zoom, axis=1))
     labels = [label for label, _ in entries]
     if len(panels) == 1 and labels[0] is None:
         return panels[0]
@@ -145,10 +162,10 @@ def command(path):
         for key, value in options.items():
             if key in _FLAGS:
                 args.append(f"{_FLAGS[key]} {value}")
-            elif key in ("fresnel", "srgb") and value:
+            elif key in ("fresnel", "srgb", "edges") and value:
                 args.append(f"--{key}")
-            elif key == "shadows" and not value:
-                args.append("--no-shadows")
+            elif key == "shadows":
+                args.append("--shadows" if value else "--no-shadows")
             elif key == "cull_backfaces" and not value:
                 args.append("--no-cull")
             else:

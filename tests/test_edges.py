@@ -3,11 +3,11 @@ edges as 1-pixel lines, depth-tested against the surface with a small offset."""
 
 import numpy as np
 import pytest
-from click.testing import CliRunner
 
 import luxel as lx
 from luxel import cli
 from luxel import transforms as T
+from test_cli_render import runner as cli_runner
 
 
 def _segment_distance(p, a, b):
@@ -109,10 +109,7 @@ def test_cli_edges_wireframe_and_samples(tmp_path):
                     "lights: [{type: point, position: [3, 4, 5]}]\n"
                     "meshes: {box: {primitive: cube}}\n"
                     "nodes: [{mesh: box}]\n")
-    try:
-        runner = CliRunner(mix_stderr=False)
-    except TypeError:  # click >= 8.2: always separate
-        runner = CliRunner()
+    runner = cli_runner()  # stderr apart from stdout
     for extra in (["--edges", "--samples", "4"], ["--shading", "wireframe"]):
         out = tmp_path / "o.png"
         result = runner.invoke(cli.main, ["render", str(path), "-o", str(out), "--width", "32",

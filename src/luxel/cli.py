@@ -891,8 +891,15 @@ def _open_scene(spinner, command, scene, camera_name):
                    "square number (1, 4, 9, 16, ...) laid out as a jittered grid; 1 traces the "
                    "pixel centre.")
 @click.option("--shadows/--no-shadows", default=None,
-              help="Ray tracer: shadow rays (transparent occluders pass kt of the light), on "
-                   "unless --no-shadows.")
+              help="Cast shadows. Ray tracer: shadow rays (transparent occluders pass kt of the "
+                   "light), on unless --no-shadows. Rasterizer: shadow maps, off unless "
+                   "--shadows.")
+@click.option("--shadow-map-size", type=int, default=1024, show_default=True, metavar="TEXELS",
+              help="Rasterizer with --shadows: each shadow map's side in texels (1 to 16384).")
+@click.option("--shadow-filter", type=click.Choice(("none", "pcf"), case_sensitive=False),
+              default="none", show_default=True,
+              help="Rasterizer with --shadows: 'pcf' softens the shadow edge by percentage-"
+                   "closer filtering over 3x3 texels.")
 @click.option("--edges", is_flag=True, default=False,
               help="Rasterizer: draw each triangle's edges over the shaded image.")
 @click.option("--fresnel", is_flag=True, default=False,
@@ -902,7 +909,7 @@ def _open_scene(spinner, command, scene, camera_name):
                    "still: the same pixels as frame K of 'luxel animate'. [default: the scene "
                    "as the file writes it, before any track applies]")
 def render(scene, output, width, height, shading, specular, camera_name, srgb, cull, renderer,
-           max_depth, samples, shadows, edges, fresnel, frame):
+           max_depth, samples, shadows, shadow_map_size, shadow_filter, edges, fresnel, frame):
     """Render the scene file SCENE (luxel's YAML scene format, or JSON in the same
     structure) through one of its cameras and write one image. SCENE may also be a mesh
     file (.obj, .ply, .stl, .off, .gltf, .glb): it is shown with its own materials (OBJ's
@@ -939,7 +946,9 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
             frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
                                  specular=specular, cull_backfaces=cull, renderer=renderer,
                                  max_depth=max_depth, samples=samples, shadows=shadows,
-                                 fresnel=fresnel, progress=progress, edges=edges)
+                                 fresnel=fresnel, progress=progress, edges=edges,
+                                 shadow_map_size=shadow_map_size,
+                                 shadow_filter=shadow_filter.lower())
         rendered = time.perf_counter() - rendered
         spinner.update(f"luxel render: writing {output}")
         _write(lambda _, path: frame.save(path, srgb=srgb), None, output)

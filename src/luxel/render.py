@@ -9,6 +9,7 @@ from ._numba_init import import_arraymath_without_scipy
 from .errors import LuxelError
 from .image import Frame
 from .raster.pipeline import SPECULAR_MODELS, render_raster
+from .raster import shadows as shadow_maps
 from .raster.rasterize import SAMPLE_COUNTS
 from .raster.shade import SHADING_MODES
 from .scene.camera import Camera
@@ -142,7 +143,8 @@ def _edge_color(value, background):
 
 def render(scene, camera, width=640, height=480, shading="phong", specular="phong",
            cull_backfaces=True, renderer="raster", max_depth=5, samples=1, shadows=None,
-           fresnel=False, analytic=True, progress=None, edges=False, edge_color=None):
+           fresnel=False, analytic=True, progress=None, edges=False, edge_color=None,
+           shadow_map_size=shadow_maps.DEFAULT_SIZE, shadow_filter="none"):
     """Render ``scene`` through ``camera`` into a width x height Frame.
 
     renderer: "raster" (the z-buffer pipeline, the default) or "raytrace" (Whitted, SPEC §6).
@@ -155,6 +157,11 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
     samples' colours averaged. With samples > 1 the Frame's depth and face_id are the
     pixel's nearest sample's (its smallest depth and that sample's face; −1 and 1.0 where
     no sample is covered) and coverage counts the triangles that cover any sample.
+    shadows (None, the default, or False: none; True: shadow maps, SPEC §4): a light's
+    diffuse and specular terms drop out where its shadow map says the point is occluded
+    (orthographic maps for directional lights, perspective for spot lights, cube maps for
+    point lights; shadow_map_size texels square, 1 to 16384; shadow_filter "none" or
+    "pcf", 3x3 percentage-closer filtering). A frame that does not ask has no shadows.
     edges: overlay each drawn triangle's edges as 1-pixel lines in edge_color (an RGB
     colour; None: white on a dark background, black on a light one), depth-tested against
     the surface with a small offset; shading "wireframe" draws the edges alone (over the
@@ -171,6 +178,9 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
     job = checked_job("render", scene, camera, width, height, shading, specular,
                       cull_backfaces, renderer, max_depth, samples, shadows, fresnel, analytic,
                       progress, edges, edge_color)
+    if job["renderer"] == "raster":
+        options = (shadow_maps.check_size(shadow_map_size), shadow_maps.check_filter(shadow_filter))
+        job["shadow_maps"] = options if shadows else None
     return run_job(job)
 
 
@@ -248,7 +258,8 @@ def run_job(job, terms=None):
     draw = draw.for_camera(camera, width / height)  # infinite planes, as quads in view
     color, fragments = render_raster(draw, camera, width, height, job["mode"],
                                      job["specular_model"], job["cull_backfaces"], background,
-                                     job["samples"], job["edge_rgb"], terms)
+                                     job["samples"], job["edge_rgb"], terms,
+                                     job.get("shadow_maps"))
     face, depth = fragments.nearest
     return Frame(color, depth, face, fragments.coverage, renderer="raster",
                  shading=job["shading"])

@@ -24,6 +24,7 @@ from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles
 from .schedule import interleaved
 from .edges import draw_edges
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
+from .shadows import shadow_maps
 
 SPECULAR_MODELS = {"phong": SPECULAR_PHONG, "blinn": SPECULAR_BLINN}
 
@@ -183,10 +184,12 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     return Fragments(face, depth, coverage, samples, order)
 
 
-def shade(mode, fragments, draw, clip, camera, specular_model, textures, background, terms=None):
+def shade(mode, fragments, draw, clip, camera, specular_model, textures, background, terms=None,
+          shadows=None):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3); the wireframe mode
     leaves the background alone, for its edges. terms: None, or float32 (H, W, term_rows)
-    that lx.explain has the same kernel fill with each term of eq. (26)."""
+    that lx.explain has the same kernel fill with each term of eq. (26). shadows: None, or
+    the shadow maps (shadows.shadow_maps)."""
     if mode == WIREFRAME:
         color = frame_buffers.empty(fragments.coverage.shape + (3,), np.float32)
         color[...] = np.clip(background, 0.0, 1.0)
@@ -199,7 +202,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     texels = texels if len(draw.textures) else None  # None: texturing is compiled out
     color = frame_buffers.empty(fragments.coverage.shape + (3,), np.float32)
     mesh = (draw.faces, draw.vertices, clip, draw.face_material)
-    lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model)
+    lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model, shadows)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
                   table, n_levels, background, terms)
@@ -224,15 +227,21 @@ def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples
 
 
 def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
-                  samples=1, edges=None, terms=None):
+                  samples=1, edges=None, terms=None, shadows=None):
     """The whole pipeline for one DrawList, ``samples`` per pixel → (color, Fragments);
     edges, an RGB colour or None: each drawn triangle's edges over the image in it
-    (edges.py); terms as for shade."""
+    (edges.py); terms as for shade; shadows, None or (map size, filter code): shadow maps
+    (shadows.py)."""
     clip, window, triangles, fragments = draw_fragments(
         draw, camera.projection_matrix(width / height) @ camera.view_matrix(), width, height,
         cull_backfaces, samples)
+    if shadows is not None and len(draw.lights):  # both faces occlude; only depth is kept
+        shadows = shadow_maps(draw, *shadows, lambda vp, w, h: draw_fragments(
+            draw, vp, w, h, False)[3].depth)
+    else:
+        shadows = None
     color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
-                  draw.packed_textures, background, terms)
+                  draw.packed_textures, background, terms, shadows)
     if edges is not None or mode == WIREFRAME:
         draw_edges(color, fragments.nearest[1], window, triangles, fragments.order,
                    tuple(np.float32(c) for c in edges))

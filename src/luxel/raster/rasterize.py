@@ -83,7 +83,7 @@ def range_size(n):
 
 @njit(cache=True, parallel=True)
 def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn,
-                    tiles_x, tile_count, reach):
+                    tiles_x, tile_count, reach=0):
     """Orientation and scissored pixel box of every triangle, the list of those drawn, and
     how many of them each screen tile gets (binning's first half, while the box is at hand).
 

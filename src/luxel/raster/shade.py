@@ -31,6 +31,7 @@ from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, MAT
                                     TERM_LIGHTS, illuminate_batch, material_uv, modulate)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
+from .shadows import visibility_batch
 
 FLAT = 0
 GOURAUD = 1
@@ -242,15 +243,29 @@ def _store_terms(terms, block, k, r, c, texel):
 
 
 @njit(cache=True)
-def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out, terms):
+def lights_visible(shadows, lights, P, N):
+    """None when the frame has no shadows (shadows is None: pruned as Numba compiles), else
+    float64 (n_lights, n): each light's visibility at each point of P with normal N,
+    float64 (3, n), by its shadow maps (shadows.light_visibility)."""
+    if shadows is None:
+        return None
+    visibility = np.empty((lights.shape[0], P.shape[1]))
+    visibility_batch(shadows, lights, P, N, visibility)
+    return visibility
+
+
+@njit(cache=True)
+def store_lit(P, N, V, material, materials, lights, ambient, specular_model, shadows, out,
+              terms):
     """out[j], float64 (6,): base and extra of eq. (26) at point j of P with unit normal N
     and view vector V, float64 (3, m) each, and material int32 (m,), clamped as
-    _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours; terms: None,
-    or the unclamped terms float64 (rows, m) (illuminate_batch)."""
+    _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours; each light
+    weighted by its shadow maps' visibility at the point (shadows: None for none); terms:
+    None, or the unclamped terms float64 (rows, m) (illuminate_batch)."""
     m = P.shape[1]
     base, extra = np.empty((3, m)), np.empty((3, m))
     illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
-                     terms)
+                     terms, lights_visible(shadows, lights, P, N))
     for j in range(m):
         _store_parts(out, j, materials[material[j]], (base[0, j], base[1, j], base[2, j]),
                      (extra[0, j], extra[1, j], extra[2, j]))
@@ -258,7 +273,7 @@ def store_lit(P, N, V, material, materials, lights, ambient, specular_model, out
 
 @njit(cache=True)
 def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights, ambient,
-               specular_model, base, extra, terms):
+               specular_model, shadows, base, extra, terms):
     """Flat's step for a batch of fragments, faces frag_face int32 (n,) of material
     frag_material: base and extra, float64 (3, n), of eq. (26) at each fragment's face
     centroid with the face normal, clamped as _store_parts does — the same for every pixel
@@ -293,7 +308,8 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], v[ch]
     parts = np.empty((runs, 6))
     run_terms = _term_rows_for(terms, runs)
-    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, parts, run_terms)
+    store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, shadows, parts,
+              run_terms)
     for k in range(n):
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
@@ -312,7 +328,7 @@ ROW_MASK = (1 << ROW_BITS) - 1
 
 @njit(cache=True)
 def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials, lights,
-                  ambient, specular_model, block, slot_of, base, extra, terms):
+                  ambient, specular_model, shadows, block, slot_of, base, extra, terms):
     """Gouraud's step for a batch of fragments (block number ``block``), faces frag_face
     int32 (n,) of material frag_material, barycentrics bary float64 (3, n): base and
     extra, float64 (3, n), of eq. (26) at the face's three vertices with their vertex
@@ -359,8 +375,8 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
     lit = np.empty((m, 6))
     lit_terms = _term_rows_for(terms, m)
-    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, lit,
-              lit_terms)
+    store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, shadows,
+              lit, lit_terms)
     for k in range(n):
         i, j, l = slot[0, k], slot[1, k], slot[2, k]
         b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
@@ -405,7 +421,8 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     mesh = (faces, vertices, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
     barycentrics are recovered (perspective_barycentrics); lighting = (materials, lights,
-    ambient, camera, specular_model); slot_of int32 (V,), all −1, is Gouraud's
+    ambient, camera, specular_model, shadows: None or the shadow maps, shadows.shadow_maps);
+    slot_of int32 (V,), all −1, is Gouraud's
     per-vertex scratch (gouraud_parts); texels is None for a frame
     without textures.
 
@@ -418,7 +435,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     that see no surface.
     """
     faces, vertices, clip, face_material = mesh
-    materials, lights, ambient, camera, specular_model = lighting
+    materials, lights, ambient, camera, specular_model, shadows = lighting
     H, W = color.shape[0], color.shape[1]
     n_samples = face.shape[1] // W
     screen = (float(W), float(H))
@@ -482,13 +499,14 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
             phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V)
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
-                             base, extra, block_terms)
+                             base, extra, block_terms, lights_visible(shadows, lights, P, N))
         elif mode == FLAT:
             flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights,
-                       ambient, specular_model, base, extra, block_terms)
+                       ambient, specular_model, shadows, base, extra, block_terms)
         else:
             gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials,
-                          lights, ambient, specular_model, b, slot_of, base, extra, block_terms)
+                          lights, ambient, specular_model, shadows, b, slot_of, base, extra,
+                          block_terms)
         # 3. Texture (modulates base, SPEC §5), clamp, store.
         for k in range(n):
             r, c, f = row[k], column[k], frag_face[k]

@@ -327,12 +327,15 @@ def material_runs(material):
 
 @njit(cache=True, error_model="numpy")
 def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
-                     terms=None):
-    """illuminate_parts at n points at once (no shadows: every light reaches).
+                     terms=None, visibility=None):
+    """illuminate_parts at n points at once.
 
     P, N, V: float64 (3, n) (N, V unit); material: int (n,) rows of materials (M,
     MATERIAL_SIZE); lights (n_lights, LIGHT_SIZE); ambient (3,). Writes base and extra,
-    float64 (3, n), as illuminate_parts returns them.
+    float64 (3, n), as illuminate_parts returns them. visibility: None (every light
+    reaches every point: no shadows), or float64 (n_lights, n), s_l per light and point
+    (the rasterizer's shadow maps), which scales that light's diffuse and specular terms
+    as a shadow ray's transmission does in illuminate_parts.
 
     terms: None (a render: compiled out), or float64 (term_rows(n_lights), n) that gets
     each term apart (TERM_*, LT_*): the same products _add_light adds into base and
@@ -362,6 +365,10 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
         row = TERM_LIGHTS + LIGHT_TERMS * k
         if terms is not None:
             _light_factor_rows(light, P, N, V, specular_model, terms, row)
+        if visibility is not None:  # (None: pruned when Numba compiles, so no cost)
+            for i in range(n):
+                diffuse[i] *= visibility[k, i]
+                specular_factor[i] *= visibility[k, i]
         for r in range(runs.shape[0] - 1):
             a, b = runs[r], runs[r + 1]
             mat = materials[material[a]]

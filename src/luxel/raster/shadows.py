@@ -1,0 +1,217 @@
+"""Shadow maps: the rasterizer's shadows (SPEC §4, §6).
+
+Each light gets depth maps of the whole scene seen from it, rasterized by the same
+pipeline as the image (both faces drawn: a ray tracer's surfaces are two-sided, so a
+back face occludes as well): an orthographic map along a directional light, fitted to
+the scene's bounding sphere; a perspective map down a spot light's axis over its cone;
+and a cube map (six 90° perspective maps) around a point light. A shaded point P is lit
+by that light when its own window depth in the light's map, less a bias, is at most the
+map's (``light_visibility``); else that light's diffuse and specular terms drop out of
+eq. (26) (its visibility factor is 0, as a blocked shadow ray's). With ``pcf`` the
+visibility is the share of the 3x3 texels around P that pass (percentage-closer
+filtering), a soft edge one texel wide either side.
+
+The bias is a constant plus a slope-scaled part, in world units, converted to window
+depth at P: a map texel covers ``texel`` world units across at P's distance, and a
+surface at angle θ to the light changes depth by tan θ per unit across, so the map's
+depth at a texel centre can lie ``texel · tan θ / 2`` in front of P's own (and 1.5
+texels' worth for the 3x3 PCF footprint). bias = texel · (BIAS_CONSTANT + BIAS_SLOPE ·
+min(tan θ, MAX_SLOPE)), BIAS_SLOPE doubled with PCF: no acne, and a shadow starts at
+most a texel or two late (no visible peter-panning).
+"""
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .. import transforms as T
+from ..buffers import frame_buffers
+from ..errors import LuxelError
+from ..shading.illumination import (DIRECTIONAL, LIGHT_DIRECTION, LIGHT_POSITION,
+                                    LIGHT_SPOT_COS, LIGHT_TYPE, POINT)
+
+SHADOW_FILTERS = {"none": 0, "pcf": 1}
+PCF = 1
+DEFAULT_SIZE = 1024
+MAX_SIZE = 16384
+BIAS_CONSTANT = 1.0   # texels
+BIAS_SLOPE = 1.0      # texels per unit of tan θ (doubled with PCF)
+MAX_SLOPE = 10.0      # tan θ is capped here (about 84°): grazing light adds no more bias
+
+# A cube map's faces, in the order light_visibility picks them (+x, −x, +y, −y, +z, −z):
+# the direction each looks and an up vector not parallel to it.
+CUBE_FACES = (((1, 0, 0), (0, 1, 0)), ((-1, 0, 0), (0, 1, 0)), ((0, 1, 0), (0, 0, -1)),
+              ((0, -1, 0), (0, 0, 1)), ((0, 0, 1), (0, 1, 0)), ((0, 0, -1), (0, 1, 0)))
+
+# params columns of a map
+PERSPECTIVE, NEAR, FAR, TEXEL = 0, 1, 2, 3
+
+
+def check_size(size):
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) \
+            or not 1 <= size <= MAX_SIZE:
+        raise LuxelError(f"render: shadow_map_size must be a whole number of texels from 1 to "
+                         f"{MAX_SIZE}, got {size!r}")
+    return int(size)
+
+
+def check_filter(name):
+    if not isinstance(name, str) or name not in SHADOW_FILTERS:
+        raise LuxelError(f"render: unknown shadow_filter {name!r}; choose one of "
+                         + ", ".join(repr(f) for f in SHADOW_FILTERS))
+    return SHADOW_FILTERS[name]
+
+
+def _up_for(direction):
+    return (0.0, 1.0, 0.0) if abs(direction[1]) < 0.9 else (1.0, 0.0, 0.0)
+
+
+def _views(light, centre, radius):
+    """[(view_projection, perspective, near, far, texel per unit distance (perspective) or
+    texel size (orthographic) for a 1-texel map)] of one packed light: one map, or a point
+    light's six cube faces (None for a face that sees none of the scene)."""
+    kind = int(light[LIGHT_TYPE])
+    D = light[LIGHT_DIRECTION:LIGHT_DIRECTION + 3]
+    if kind == DIRECTIONAL:
+        eye = centre - 2.0 * radius * D
+        view = T.look_at(eye, centre, _up_for(D))
+        near, far = 0.5 * radius, 3.5 * radius
+        return [(T.orthographic(-radius, radius, -radius, radius, near, far) @ view, 0.0,
+                 near, far, 2.0 * radius)]
+    Q = light[LIGHT_POSITION:LIGHT_POSITION + 3]
+    reach = float(np.linalg.norm(centre - Q)) + radius
+    near, far = max(reach - 2.0 * radius, 1e-3 * reach), 1.01 * reach
+    if kind == POINT:
+        return [(T.perspective(math.pi / 2, 1.0, near, far) @ T.look_at(Q, Q + np.array(d), up),
+                 1.0, near, far, 2.0)
+                if _face_sees(np.array(d, float), np.array(up, float), centre - Q, radius)
+                else None for d, up in CUBE_FACES]
+    fovy = min(2.0 * math.acos(min(max(light[LIGHT_SPOT_COS], -1.0), 1.0)) + 0.02, 3.0)
+    return [(T.perspective(fovy, 1.0, near, far) @ T.look_at(Q, Q + D, _up_for(D)), 1.0,
+             near, far, 2.0 * math.tan(fovy / 2))]
+
+
+def _face_sees(axis, up, centre, radius):
+    """Whether the 90° cube face looking along ``axis`` (``up`` one of its side axes) can see
+    any of the sphere (``centre`` relative to the light, ``radius``): inside each of the
+    face's four side planes p·axis >= |p·e| by at least −radius. A face that sees nothing
+    is left out (its light_visibility is then 1: nothing there casts a shadow)."""
+    side = np.cross(axis, up)
+    return all(centre @ (axis + sign * e) / math.sqrt(2.0) >= -radius
+               for e in (up, side) for sign in (1.0, -1.0))
+
+
+def shadow_maps(draw, size, filter_code, rasterize_depth):
+    """Every light's maps for the DrawList ``draw``, ``size`` texels square → the tuple
+    the shading kernels take: (depth float32 (M, size, size) window depth, 1.0 where
+    nothing is seen; view_projection float64 (M, 4, 4); params float64 (M, 4):
+    perspective flag, near, far, texel (world units per texel: per unit of distance for a
+    perspective map); maps_of int64 (n_lights, 6), each light's map (column 0), or a
+    point light's cube face k's map (column k, CUBE_FACES' order), −1 for none; filter
+    0 none | 1 pcf).
+
+    rasterize_depth(view_projection, width, height) → depth float32 (H, W): the image's
+    own rasterizer (pipeline.depth_only), so the maps are drawn as the image is."""
+    lo, hi = draw.positions.min(axis=0), draw.positions.max(axis=0)
+    centre = (lo + hi) / 2
+    radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
+    views = [_views(light, centre, radius) for light in draw.lights]
+    flat = [v for vs in views for v in vs if v is not None]
+    maps_of = np.full((len(views), 6), -1, np.int64)
+    m = 0
+    for light, vs in enumerate(views):
+        for k, v in enumerate(vs):
+            if v is not None:
+                maps_of[light, k], m = m, m + 1
+    depth = frame_buffers.empty((len(flat), size, size), np.float32)
+    matrices = np.empty((len(flat), 4, 4))
+    params = np.empty((len(flat), 4))
+    for m, (vp, perspective, near, far, texel) in enumerate(flat):
+        depth[m] = rasterize_depth(vp, size, size)
+        matrices[m] = vp
+        params[m] = perspective, near, far, texel / size
+    return depth, matrices, params, maps_of, filter_code
+
+
+@njit(cache=True, inline="always")
+def _cube_face(x, y, z):
+    """The cube map face (0..5 as CUBE_FACES) that direction (x, y, z) leaves through."""
+    ax, ay, az = abs(x), abs(y), abs(z)
+    if ax >= ay and ax >= az:
+        return 0 if x > 0 else 1
+    if ay >= az:
+        return 2 if y > 0 else 3
+    return 4 if z > 0 else 5
+
+
+@njit(cache=True, inline="always")
+def light_visibility(shadow, light_index, light, P, N):
+    """How much of light ``light_index`` (its packed row ``light``) reaches point P (unit
+    normal N) by its shadow maps: 1 lit, 0 occluded, between with PCF. A point outside the
+    light's maps (beyond a spot's cone, nearer than the near plane) counts as lit: nothing
+    in the maps lies between it and the light."""
+    depth, matrices, params, maps_of, filter_code = shadow
+    kind = int(light[LIGHT_TYPE])
+    if kind == DIRECTIONAL:
+        L = (-light[LIGHT_DIRECTION], -light[LIGHT_DIRECTION + 1], -light[LIGHT_DIRECTION + 2])
+        m = maps_of[light_index, 0]
+    else:
+        tx = light[LIGHT_POSITION] - P[0]
+        ty = light[LIGHT_POSITION + 1] - P[1]
+        tz = light[LIGHT_POSITION + 2] - P[2]
+        d = math.sqrt(tx * tx + ty * ty + tz * tz)
+        if d == 0.0:
+            return 1.0
+        L = (tx / d, ty / d, tz / d)
+        m = maps_of[light_index, _cube_face(-tx, -ty, -tz) if kind == POINT else 0]
+        if m < 0:  # a cube face that sees none of the scene
+            return 1.0
+    c = abs(N[0] * L[0] + N[1] * L[1] + N[2] * L[2])
+    slope = MAX_SLOPE if c * MAX_SLOPE <= math.sqrt(max(1.0 - c * c, 0.0)) \
+        else math.sqrt(max(1.0 - c * c, 0.0)) / c
+    M = matrices[m]
+    cx = M[0, 0] * P[0] + M[0, 1] * P[1] + M[0, 2] * P[2] + M[0, 3]
+    cy = M[1, 0] * P[0] + M[1, 1] * P[1] + M[1, 2] * P[2] + M[1, 3]
+    cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
+    w = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
+    perspective = params[m, PERSPECTIVE] != 0.0
+    near, far = params[m, NEAR], params[m, FAR]
+    if perspective:
+        if w <= near:
+            return 1.0
+        dz_dd = near * far / ((far - near) * w * w)  # z_w = f/(f−n) − f n/((f−n) d)
+        texel = params[m, TEXEL] * w
+    else:
+        dz_dd = 1.0 / (far - near)  # z_w = (d − n)/(f − n)
+        texel = params[m, TEXEL]
+    size = depth.shape[1]
+    xw = (cx / w + 1.0) * 0.5 * size
+    yw = (cy / w + 1.0) * 0.5 * size
+    zw = (cz / w + 1.0) * 0.5
+    if not (0.0 <= xw < size and 0.0 <= yw < size) or zw >= 1.0:
+        return 1.0
+    pcf = filter_code == PCF
+    bias = texel * (BIAS_CONSTANT + (2.0 if pcf else 1.0) * BIAS_SLOPE * slope) * dz_dd
+    z = np.float32(zw - bias)
+    i, row = int(xw), size - 1 - int(yw)
+    if not pcf:
+        return 1.0 if z <= depth[m, row, i] else 0.0
+    lit = 0
+    for r in range(max(row - 1, 0), min(row + 2, size)):
+        for k in range(max(i - 1, 0), min(i + 2, size)):
+            if z <= depth[m, r, k]:
+                lit += 1
+    taps = (min(row + 2, size) - max(row - 1, 0)) * (min(i + 2, size) - max(i - 1, 0))
+    return lit / taps
+
+
+@njit(cache=True)
+def visibility_batch(shadow, lights, P, N, visibility):
+    """visibility float64 (n_lights, n): light_visibility of every light at each of the n
+    points P, with normals N, float64 (3, n) each."""
+    for k in range(lights.shape[0]):
+        light = lights[k]
+        for j in range(P.shape[1]):
+            visibility[k, j] = light_visibility(shadow, k, light, (P[0, j], P[1, j], P[2, j]),
+                                                (N[0, j], N[1, j], N[2, j]))
