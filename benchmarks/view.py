@@ -37,7 +37,8 @@ def find_data():
 
 def bunny_scene():
     text = (ROOT / "examples" / "bunny.yaml").read_text(encoding="utf-8")
-    text = text.replace("../../shared/data/", f"{find_data()}/")
+    # The full 69k-triangle scan (the example itself ships the 16k-triangle res2).
+    text = text.replace("luxel:bun_zipper_res2.ply", f"{find_data()}/bunny/bun_zipper.ply")
     with tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False) as fh:
         fh.write(text)
     scene = lx.Scene.from_file(fh.name)
