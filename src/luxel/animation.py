@@ -383,9 +383,9 @@ def _spec_models():
         return _MODELS
     from typing import Annotated, Any, Optional
 
-    from pydantic import BeforeValidator, Field
+    from pydantic import BeforeValidator, Field, Strict
 
-    from .scene import files as F
+    from .scene.io import schema as F
 
     class _Key(F._Spec):
         frame: F._num(ge=0)
@@ -399,7 +399,7 @@ def _spec_models():
         keys: Annotated[list[_Key], F._non_empty("a list of keys")]
 
     class _AnimationSpec(F._Spec):
-        frames: Annotated[int, F.Strict(), Field(ge=1)]
+        frames: Annotated[int, Strict(), Field(ge=1)]
         fps: Optional[F._num(gt=0)] = None
         tracks: Optional[list[_TrackSpec]] = None
 
@@ -415,7 +415,7 @@ _FILE_PROPERTIES = {"fovy_degrees": "fovy"}     # file name -> Python property (
 def _resolve(doc, reader, scene, target, path):
     """(object, property, what the file calls the property) of a track's target string,
     or a located LuxelError."""
-    from .scene.files import _suggest
+    from .scene.io.errors import _suggest
 
     def fail(message):
         return doc.error(path, message)
@@ -472,8 +472,8 @@ def _resolve(doc, reader, scene, target, path):
 
 def read_animation(doc, data, reader, scene):
     """The Animation of a scene file's ``animation:`` section (``data``, plain Python),
-    for the scene the file's reader (files._Reader) built; located LuxelErrors."""
-    from .scene.files import _validate
+    for the scene the file's reader (io.reader._Reader) built; located LuxelErrors."""
+    from .scene.io.errors import _validate
 
     spec = _validate(doc, data, _spec_models(), ("animation",))
     last = spec.frames - 1
@@ -527,5 +527,5 @@ def read_animation(doc, data, reader, scene):
 
 
 def _got(v):
-    from .scene.files import _got as got
+    from .scene.io.errors import _got as got
     return got(v)

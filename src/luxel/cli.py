@@ -2,7 +2,7 @@
 
     luxel demo -o demo.png                 # flat | Gouraud | Phong, side by side
     luxel demo --shading phong -o p.png    # one mode, one plain image
-    luxel render scene.yaml -o out.png     # a scene file (luxel.scene.files), one image
+    luxel render scene.yaml -o out.png     # a scene file (luxel.scene.io), one image
     luxel render model.glb -o out.png      # a mesh file as it is (Scene.load_model)
     luxel info scene.yaml [--json]         # what a scene (or mesh) file holds; a validator
     luxel explain scene.yaml -o terms.png  # eq. (26) term by term, a labelled contact sheet
@@ -523,12 +523,12 @@ def _material_names(label, scene):
     """
     import yaml
 
-    from .scene import files
+    from .scene.io.marks import _Loader
 
     if _is_model(label):
         return {}, []                         # a mesh file: its materials have no names here
     try:
-        loader = getattr(files, "_Loader", yaml.SafeLoader)
+        loader = _Loader
         with open(label, encoding="utf-8-sig") as fh:
             text = fh.read()
         if text.lstrip()[:1] in ("{", "["):          # JSON may indent with tabs (as the reader)

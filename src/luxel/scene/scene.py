@@ -215,7 +215,7 @@ class Scene:
 
     ``cameras`` maps names to cameras (insertion-ordered; the first is the default one);
     it starts empty. ``Scene.from_file`` / ``to_file`` read and write scene files
-    (YAML or JSON, see ``luxel.scene.files``).
+    (YAML or JSON, see ``luxel.scene.io``).
     """
 
     def __init__(self, ambient=(0.2, 0.2, 0.2), background=(0.0, 0.0, 0.0)):
@@ -237,10 +237,10 @@ class Scene:
 
     @classmethod
     def from_file(cls, path):
-        """Read a scene file (YAML or JSON; format in ``luxel.scene.files``). Any problem
+        """Read a scene file (YAML or JSON; format in ``luxel.scene.io``). Any problem
         raises LuxelError with one line ``file:line:column: path.in.document: what``."""
-        from . import files
-        return files.load_scene(path, cls)
+        from .io import load_scene
+        return load_scene(path, cls)
 
     @classmethod
     def load_model(cls, path):
@@ -254,8 +254,8 @@ class Scene:
     def to_file(self, path):
         """Write this scene to ``path`` (YAML, or JSON for a .json name), atomically, so
         that ``Scene.from_file`` gives the same scene back."""
-        from . import files
-        files.save_scene(self, path)
+        from .io import save_scene
+        save_scene(self, path)
 
     def add(self, mesh=None, material=None, transform=None, name=None):
         """Add a top-level node (``Node.add`` nests); returns it."""
