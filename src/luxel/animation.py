@@ -365,7 +365,7 @@ def render_frame(scene, frame, camera=None, label="scene", srgb=False, **options
     (default: the first, or the automatic framing of a scene without one, as ``luxel
     render`` picks it); ``options`` are ``lx.render``'s. ``luxel render --frame``,
     ``luxel animate`` and its Dask workers all render frames through this function."""
-    from .cli import pick_camera
+    from .scene.framing import pick_camera
     from .render import render
 
     at = scene.at(frame)

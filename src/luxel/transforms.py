@@ -346,6 +346,14 @@ def inverse(M):
     return np.linalg.inv(M)
 
 
+def transform_points(M, points):
+    """Points (V, 3) by a 4x4 M: one matrix product and a translation when M is affine (a
+    scene graph's matrices are: no divide by w), else `apply`'s divide by w."""
+    if M[3, 0] == M[3, 1] == M[3, 2] == 0.0 and M[3, 3] == 1.0:
+        return points @ M[:3, :3].T + M[:3, 3]
+    return apply(M, points)
+
+
 def normal_matrix(M):
     """3x3 matrix for normals: the inverse transpose of the upper 3x3 of M (SPEC §2).
 

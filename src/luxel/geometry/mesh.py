@@ -35,6 +35,7 @@ from __future__ import annotations
 import numpy as np
 
 from luxel.errors import LuxelError
+from luxel.transforms import transform_points
 
 __all__ = ["Mesh", "FALLBACK_NORMAL"]
 
@@ -244,7 +245,8 @@ class Mesh:
         det = np.linalg.det(A)
         if det == 0.0 or not np.isfinite(det) or abs(det) < 1e-300:
             raise LuxelError("Mesh.transformed: M's upper 3x3 is singular")
-        positions = self.positions @ A.T + M[:3, 3]
+        affine = np.vstack([M[:3], (0.0, 0.0, 0.0, 1.0)])    # its last row, as checked above
+        positions = transform_points(affine, self.positions)
         normals = self.normals @ np.linalg.inv(A)     # rows: (A^-T n)^T = n^T A^-1
         normals /= np.linalg.norm(normals, axis=1, keepdims=True)
         faces = self.faces[:, [0, 2, 1]] if det < 0 else self.faces

@@ -41,13 +41,17 @@ class Material:
     For the ray tracer (SPEC §6): ``reflectivity`` kr and ``transparency`` kt weight the
     mirror and refracted rays per channel, and ``ior`` is the index of refraction inside
     the object (η = 1/ior entering, ior leaving). The rasterizer ignores all three.
+
+    ``name``: what the material is called (a scene file's reader sets its key in
+    ``materials:``); None for an unnamed one. It plays no part in rendering or equality.
     """
 
     def __init__(self, ambient=None, diffuse=(0.8, 0.8, 0.8), specular=(0.0, 0.0, 0.0),
                  shininess=32.0, emission=(0.0, 0.0, 0.0), texture=None, texture_wrap="repeat",
                  texture_filter="trilinear", uv_scale=(1.0, 1.0), uv_offset=(0.0, 0.0),
                  uv_rotation=0.0, reflectivity=(0.0, 0.0, 0.0), transparency=(0.0, 0.0, 0.0),
-                 ior=1.0):
+                 ior=1.0, name=None):
+        self.name = name
         self.diffuse = _check.colour("Material", "diffuse", diffuse)
         self.ambient = self.diffuse if ambient is None else _check.colour("Material", "ambient", ambient)
         self.specular = _check.colour("Material", "specular", specular)

@@ -18,7 +18,7 @@ node, in the file's world space, with a luxel `Material` made from the file's ow
 Geometries that share a material share one luxel Material. The scene gets a default pair
 of directional lights, a key from the upper left front and a dimmer fill from the right
 (`KEY_AND_FILL`), and no camera: ``luxel render`` and ``luxel info`` use their automatic
-one (`luxel.cli.auto_camera`), which frames the scene's bounding box.
+one (`luxel.scene.framing.auto_camera`), which frames the scene's bounding box.
 """
 
 import numpy as np

@@ -29,13 +29,6 @@ def _matrix(owner, transform):
     return M
 
 
-def _transform_points(M, points):
-    """Points (V, 3) by an affine 4x4 (scene-graph matrices are affine: no divide by w)."""
-    if M[3, 0] == M[3, 1] == M[3, 2] == 0.0 and M[3, 3] == 1.0:
-        return points @ M[:3, :3].T + M[:3, 3]
-    return T.apply(M, points)
-
-
 def _transform_normals(M, normals):
     """Unit normals (V, 3) by the inverse transpose of M (SPEC §2), renormalised.
 
@@ -71,15 +64,23 @@ class Node:
         self.children.append(child)
         return child
 
-    def walk(self, stack=None, material=DEFAULT_MATERIAL):
-        """Yield ``(node, world_matrix, material)`` for this node and its descendants, depth first."""
-        stack = stack if stack is not None else T.MatrixStack()
+    def walk(self, stack=None, material=DEFAULT_MATERIAL, paths=False):
+        """Yield ``(node, world_matrix, material)`` for this node and its descendants, depth
+        first, the material inherited from the nearest node that gives one. With
+        ``paths=True``, ``(node, world_matrix, material, path)``: ``path`` the ((index among
+        its parent's children, node), ...) of every node from below this one down to it."""
+        yield from self._walk(stack if stack is not None else T.MatrixStack(), material,
+                              () if paths else None)
+
+    def _walk(self, stack, material, path):
         with stack.pushed():
             stack.mult(self.transform)
             material = self.material or material
-            yield self, stack.top, material
-            for child in self.children:
-                yield from child.walk(stack, material)
+            yield (self, stack.top, material) if path is None else (self, stack.top, material,
+                                                                    path)
+            for i, child in enumerate(self.children):
+                yield from child._walk(stack, material, None if path is None
+                                       else path + ((i, child),))
 
     def __repr__(self):
         what = self.name or (self.mesh.name if self.mesh is not None else None) or "group"
@@ -187,7 +188,7 @@ def _concatenate(nodes, material_index):
     base = base_face = 0
     for node, M, material in nodes:
         mesh = node.mesh
-        positions.append(_transform_points(M, mesh.positions))
+        positions.append(T.transform_points(M, mesh.positions))
         normals.append(_transform_normals(M, mesh.normals))
         uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
         # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
@@ -214,7 +215,8 @@ class Scene:
     """Meshes placed by a scene graph, lit by lights, over an ambient intensity Ia (eq. 20).
 
     ``cameras`` maps names to cameras (insertion-ordered; the first is the default one);
-    it starts empty. ``Scene.from_file`` / ``to_file`` read and write scene files
+    it starts empty. ``materials`` maps names to the materials a scene file defines (in
+    the file's order, used by a node or not; what ``luxel info`` lists); it starts empty. ``Scene.from_file`` / ``to_file`` read and write scene files
     (YAML or JSON, see ``luxel.scene.io``).
     """
 
@@ -226,6 +228,7 @@ class Scene:
         self._geometry = None  # (key, arrays) cached by flatten
         self._packed_textures = ([], pack_for_kernels([]))  # (textures, packed), by flatten
         self.cameras = {}
+        self.materials = {}
         self.animation = None  # a luxel.animation.Animation, or None: a still
 
     def at(self, frame):
@@ -246,7 +249,7 @@ class Scene:
     def load_model(cls, path):
         """A scene holding the mesh file at ``path`` (OBJ, PLY, STL, OFF, glTF/GLB) with the
         file's own materials (OBJ's MTL, glTF's base colour and texture) and a key-and-fill
-        pair of lights; no camera (``luxel.cli.auto_camera(scene)`` frames it). See
+        pair of lights; no camera (``luxel.scene.framing.auto_camera(scene)`` frames it). See
         ``luxel.scene.model``. `Mesh.load` reads the same file as one bare Mesh."""
         from . import model
         return model.load_model(path, cls)

@@ -190,7 +190,7 @@ def _private_copy(scene):
 
 
 def _default_camera(scene):
-    from ..cli import pick_camera  # the file's first camera, or `luxel render`'s automatic one
+    from ..scene.framing import pick_camera  # the file's first camera, or `luxel render`'s automatic one
     return pick_camera(scene, "view")[1]
 
 

@@ -183,7 +183,8 @@ class _Reader:
                                          f"unknown texture {mat.texture!r}{hint}")
                 kwargs["texture"] = self.textures[mat.texture]       # shared, not copied
             with self.luxel_errors(path):
-                self.materials[name] = Material(**kwargs)
+                self.materials[name] = Material(**kwargs, name=name)
+        scene.materials.update(self.materials)
         for name, mesh in (s.meshes or {}).items():
             self.meshes[name] = self.mesh(name, mesh, ("meshes", name))
         top = s.nodes or []
