@@ -7,6 +7,7 @@ import numpy as np
 from .. import _check
 from .. import transforms as T
 from ..errors import LuxelError
+from .fields import Field, table
 
 
 class Camera:
@@ -24,16 +25,25 @@ class Camera:
         self.eye = _check.vector(name, "eye", eye)
         self.target = _check.vector(name, "target", target)
         self.up = _check.vector(name, "up", up)
-        self.near = _check.number(name, "near", near, low=0.0, low_open=True)
+        self.near = _check.number(name, "near", near, **Camera.FIELDS["near"].check())
         self.far = _check.number(name, "far", far)
         if self.far <= self.near:
             raise LuxelError(f"{name}: far ({far!r}) must be greater than near ({near!r})")
         if not self.orthographic:
-            self.fovy = _check.number(name, "fovy", fovy, low=0.0, high=math.pi,
-                                      low_open=True, high_open=True,
+            self.fovy = _check.number(name, "fovy", fovy, **Camera.FIELDS["fovy_degrees"].check(),
                                       unit=" radians (math.radians(45) for 45 degrees; scene "
                                            "files take fovy_degrees)")
         self.view_matrix()  # validates eye/target/up once, with look_at's message
+
+    FIELDS = table(
+        __init__,
+        Field("eye", "vector", "where the camera is", required=True),
+        Field("target", "vector", "the point it looks at", required=True),
+        Field("up", "vector", "the direction that is up in the picture"),
+        Field("fovy_degrees", "number", "the full vertical field of view",
+              {"gt": 0, "lt": 180}, unit="degrees"),
+        Field("near", "number", "the near clipping plane's distance", {"gt": 0}),
+        Field("far", "number", "the far clipping plane's distance (> near)"))
 
     def view_matrix(self):
         """World → eye space, 4x4 (the camera looks down its −z)."""
@@ -69,8 +79,16 @@ class OrthographicCamera(Camera):
 
     def __init__(self, eye=(0.0, 0.0, 5.0), target=(0.0, 0.0, 0.0), up=(0.0, 1.0, 0.0),
                  height=2.0, near=0.1, far=100.0):
-        self.height = _check.number("OrthographicCamera", "height", height, low=0.0, low_open=True)
+        self.height = _check.number("OrthographicCamera", "height", height,
+                                    **OrthographicCamera.FIELDS["height"].check())
         super().__init__(eye, target, up, near=near, far=far)
+
+    FIELDS = table(
+        __init__,
+        *(Camera.FIELDS[k] for k in ("eye", "target", "up")),
+        Field("height", "number", "the view volume's height (its width: height × the "
+              "picture's aspect ratio)", {"gt": 0}),
+        *(Camera.FIELDS[k] for k in ("near", "far")))
 
     def projection_matrix(self, aspect):
         half_h = self.height / 2.0

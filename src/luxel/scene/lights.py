@@ -12,6 +12,7 @@ import numpy as np
 from .. import _check
 from ..errors import LuxelError
 from ..shading import illumination as il
+from .fields import Field, table
 
 
 class Light:
@@ -36,7 +37,8 @@ class Light:
 def _attenuation(owner, d0, attenuation):
     """(kc, kl, kq) from either the notes' d0 or OpenGL's general triple."""
     if attenuation is None:
-        return np.array([_check.number(owner, "d0", d0, low=0.0, low_open=True), 1.0, 0.0])
+        return np.array([_check.number(owner, "d0", d0, **PointLight.FIELDS["d0"].check()),
+                         1.0, 0.0])
     k = _check.vector(owner, "attenuation", attenuation)
     if np.any(k < 0) or k[0] <= 0:
         raise LuxelError(f"{owner}: attenuation (kc, kl, kq) needs kc > 0 and kl, kq >= 0, "
@@ -57,6 +59,14 @@ class PointLight(Light):
         self.position = _check.vector("PointLight", "position", position)
         self.intensity = _check.colour("PointLight", "intensity", intensity)
         self.attenuation = _attenuation("PointLight", d0, attenuation)
+
+    FIELDS = table(
+        __init__,
+        Field("position", "vector", "where the light is", required=True),
+        Field("intensity", "colour", "Ip, per RGB channel (eq. 21-26)"),
+        Field("d0", "number", "fall-off 1/(d + d0) with the distance d (eq. 22, 25)", {"gt": 0}),
+        Field("attenuation", "triple", "(kc, kl, kq): OpenGL's 1/(kc + kl d + kq d²), "
+              "instead of d0 (kc > 0)"))
 
     @property
     def d0(self):
@@ -82,6 +92,11 @@ class DirectionalLight(Light):
         self.direction = _check.unit("DirectionalLight", "direction", direction)
         self.intensity = _check.colour("DirectionalLight", "intensity", intensity)
 
+    FIELDS = table(
+        __init__,
+        Field("direction", "unit", "the direction the light shines along", required=True),
+        PointLight.FIELDS["intensity"])
+
     def pack(self):
         row = super().pack()
         row[il.LIGHT_DIRECTION:il.LIGHT_DIRECTION + 3] = self.direction
@@ -104,9 +119,21 @@ class SpotLight(PointLight):
                  cutoff=math.radians(30.0), exponent=0.0, d0=1.0, attenuation=None):
         super().__init__(position, intensity, d0, attenuation)
         self.direction = _check.unit("SpotLight", "direction", direction)
-        self.cutoff = _check.number("SpotLight", "cutoff", cutoff, low=0.0, high=math.pi / 2,
-                                    low_open=True)
-        self.exponent = _check.number("SpotLight", "exponent", exponent, low=0.0, high=128.0)
+        self.cutoff = _check.number("SpotLight", "cutoff", cutoff,
+                                    **SpotLight.FIELDS["cutoff_degrees"].check())
+        self.exponent = _check.number("SpotLight", "exponent", exponent,
+                                      **SpotLight.FIELDS["exponent"].check())
+
+    FIELDS = table(
+        __init__,
+        PointLight.FIELDS["position"],
+        Field("direction", "unit", "the cone's axis", required=True),
+        PointLight.FIELDS["intensity"],
+        Field("cutoff_degrees", "number", "the cone's half angle", {"gt": 0, "le": 90},
+              unit="degrees"),
+        Field("exponent", "number", "Ip (cos φ)^exponent inside the cone", {"ge": 0, "le": 128}),
+        PointLight.FIELDS["d0"],
+        PointLight.FIELDS["attenuation"])
 
     def pack(self):
         row = super().pack()

@@ -7,6 +7,7 @@ from .. import transforms as T
 from ..errors import LuxelError
 from ..shading import illumination as il
 from ..shading import textures as tx
+from .fields import Field, table
 
 
 def _choice(name, value, options):
@@ -55,7 +56,8 @@ class Material:
         self.diffuse = _check.colour("Material", "diffuse", diffuse)
         self.ambient = self.diffuse if ambient is None else _check.colour("Material", "ambient", ambient)
         self.specular = _check.colour("Material", "specular", specular)
-        self.shininess = _check.number("Material", "shininess", shininess, low=0.0)
+        self.shininess = _check.number("Material", "shininess", shininess,
+                                       **Material.FIELDS["shininess"].check())
         self.emission = _check.colour("Material", "emission", emission)
         if texture is not None and not isinstance(texture, tx.Texture):
             raise LuxelError(f"Material: texture must be a luxel Texture (lx.Texture.load(path)), "
@@ -70,7 +72,33 @@ class Material:
         self.uv_rotation = _check.number("Material", "uv_rotation", uv_rotation)
         self.reflectivity = _check.colour("Material", "reflectivity", reflectivity)
         self.transparency = _check.colour("Material", "transparency", transparency)
-        self.ior = _check.number("Material", "ior", ior, low=0.0, low_open=True)
+        self.ior = _check.number("Material", "ior", ior, **Material.FIELDS["ior"].check())
+
+    # The ray tracer's keys (SPEC §6) and the texture's are written only when they differ
+    # from the defaults, and `luxel info` shows kr and kt only when they are not zero.
+    FIELDS = table(
+        __init__,
+        Field("ambient", "colour", "ka (eq. 20); default: the diffuse colour"),
+        Field("diffuse", "colour", "kd (eq. 21-22); the texel colour multiplies ka and kd"),
+        Field("specular", "colour", "ks (eq. 24-25)"),
+        Field("shininess", "number", "n, the specular exponent (eq. 24-25)", {"ge": 0}),
+        Field("emission", "colour", "ke, added untextured"),
+        Field("texture", "name", "a name from `textures:` (SPEC §5)", written="changed"),
+        Field("texture_wrap", "wrap", "how (u, v) outside [0, 1] wrap, for s and t",
+              written="changed", shown=False),
+        Field("texture_filter", "filter", "how the texture is sampled (trilinear: mipmapped)",
+              written="changed", shown=False),
+        Field("uv_scale", "pair_or_number", "uv' = uv_offset + R(uv_rotation) S(uv_scale) uv",
+              written="changed", shown=False),
+        Field("uv_offset", "pair", "see uv_scale", written="changed", shown=False),
+        Field("uv_rotation_degrees", "number", "see uv_scale", unit="degrees",
+              written="changed", shown=False),
+        Field("reflectivity", "colour", "kr, the mirror ray's weight (the ray tracer's)",
+              written="changed"),
+        Field("transparency", "colour", "kt, the refracted ray's weight (the ray tracer's)",
+              written="changed"),
+        Field("ior", "number", "the index of refraction inside the object (the ray "
+              "tracer's)", {"gt": 0}, written="changed", shown=False))
 
     @property
     def uv_matrix(self):

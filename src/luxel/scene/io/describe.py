@@ -7,6 +7,7 @@ import math
 
 from ..framing import auto_camera, world_bounds
 from ..lights import LIGHT_TYPES
+from ..materials import DEFAULT_MATERIAL, Material
 
 def _fmt(x):
     """A number for people: up to 4 significant digits, no '-0'."""
@@ -42,50 +43,45 @@ def _drawn_nodes(scene):
     return out
 
 
-def _camera_info(name, camera, default):
-    info = {"name": name, "default": default,
-            "type": "orthographic" if camera.orthographic else "perspective",
-            "eye": _plain_list(camera.eye), "target": _plain_list(camera.target),
-            "up": _plain_list(camera.up)}
-    if camera.orthographic:
-        info["height"] = float(camera.height)
-    else:
-        info["fovy_degrees"] = math.degrees(camera.fovy)
-    info["near"], info["far"] = float(camera.near), float(camera.far)
+def _fields_info(obj, fields, default=None):
+    """{key: value} of the fields of ``obj``'s table that ``luxel info`` shows: every one
+    written 'always', and those written when 'changed' that differ from ``default``'s
+    (numbers as floats, angles in degrees; a texture as ``textured: true``; a light's
+    fall-off as ``attenuation: {d0}`` or ``{kc, kl, kq}``)."""
+    info = {}
+    for f in fields.values():
+        if not f.shown or f.key == "attenuation" or f.unchanged(obj, default):
+            continue
+        value = getattr(obj, f.attr)
+        if f.key == "texture":
+            info["textured"] = True
+        elif f.key == "d0":
+            kc, kl, kq = (float(x) for x in obj.attenuation)
+            info["attenuation"] = {"d0": kc} if (kl, kq) == (1.0, 0.0) else \
+                {"kc": kc, "kl": kl, "kq": kq}
+        elif f.unit == "degrees":
+            info[f.key] = math.degrees(value)
+        elif f.kind == "number":
+            info[f.key] = float(value)
+        else:
+            info[f.key] = _plain_list(value)
     return info
+
+
+def _camera_info(name, camera, default):
+    return {"name": name, "default": default,
+            "type": "orthographic" if camera.orthographic else "perspective",
+            **_fields_info(camera, type(camera).FIELDS)}
 
 
 def _light_info(light):
     kind = next((n for n, cls in LIGHT_TYPES.items() if type(light) is cls),
                 type(light).__name__)
-    info = {"type": kind}
-    if hasattr(light, "position"):
-        info["position"] = _plain_list(light.position)
-    if hasattr(light, "direction"):
-        info["direction"] = _plain_list(light.direction)
-    info["intensity"] = _plain_list(light.intensity)
-    if hasattr(light, "cutoff"):
-        info["cutoff_degrees"] = math.degrees(light.cutoff)
-        info["exponent"] = float(light.exponent)
-    if hasattr(light, "attenuation"):
-        kc, kl, kq = (float(x) for x in light.attenuation)
-        info["attenuation"] = {"d0": kc} if (kl, kq) == (1.0, 0.0) else \
-            {"kc": kc, "kl": kl, "kq": kq}
-    return info
+    return {"type": kind, **_fields_info(light, type(light).FIELDS)}
 
 
 def _material_info(material):
-    info = {"ambient": _plain_list(material.ambient), "diffuse": _plain_list(material.diffuse),
-            "specular": _plain_list(material.specular), "shininess": float(material.shininess),
-            "emission": _plain_list(material.emission)}
-    if getattr(material, "texture", None) is not None:
-        info["textured"] = True
-    for extra in ("reflectivity", "transparency"):       # the ray tracer's, when there
-        value = getattr(material, extra, None)
-        if value is not None and any(value):
-            info[extra] = _plain_list(value)
-    return info
-
+    return _fields_info(material, Material.FIELDS, DEFAULT_MATERIAL)
 
 
 def _mesh_source(mesh):

@@ -19,6 +19,7 @@ from ...geometry import Mesh, primitives
 from ...shading.textures import Texture
 from ..materials import Material
 from ..scene import Node, Scene
+from ..camera import Camera, OrthographicCamera
 from ..lights import LIGHT_TYPES
 from .arrays import _Arrays, _Fallback, _Numbers
 from .errors import _got, _shorten, _suggest, _validate
@@ -110,8 +111,11 @@ def _plain_lists(value):
     return top[0]
 
 
-_FILE_NAMES = {"fovy": "fovy_degrees", "cutoff": "cutoff_degrees", "angle": "degrees",
-               "uv_rotation": "uv_rotation_degrees"}
+_CLASSES = (Camera, OrthographicCamera, *LIGHT_TYPES.values())
+
+#: A constructor's argument -> the file's key, where they differ (angles: the file's degrees)
+_FILE_NAMES = {"angle": "degrees", **{f.attr: f.key for cls in (*_CLASSES, Material)
+                                      for f in cls.FIELDS.values() if f.attr != f.key}}
 
 
 def _kwargs(spec, skip=()):

@@ -14,6 +14,7 @@ from ...geometry import primitives
 from ...shading import textures as tx
 from ..camera import Camera, OrthographicCamera
 from ..lights import LIGHT_TYPES
+from ..materials import Material
 from .errors import _TAG, CHOICE_ERRORS, _got, _suggest
 
 class _Spec(BaseModel):
@@ -98,6 +99,55 @@ _Factors = _seq(3, scalar=True)
 _Mat4 = _seq(4, _seq(4), what="rows of 4 numbers")
 
 
+def _named_choice(what, choices):
+    """A string that must be one of `choices` (a registry), with did-you-mean."""
+
+    def check(v):
+        if not isinstance(v, str):
+            raise _fail(f"expected a {what} ({', '.join(choices)}), got {_got(v)}")
+        if v not in choices:
+            raise _fail(f"unknown {what} {v!r}{_suggest(v, list(choices))}")
+        return v
+
+    return Annotated[str, BeforeValidator(check)]
+
+
+def _wrap_pair(v):
+    if isinstance(v, str):
+        return [v, v]
+    if isinstance(v, (list, tuple)):
+        if len(v) != 2:
+            raise _fail(f"expected 2 wrap modes (s, t), got {len(v)}")
+        return v
+    raise _fail(f"expected a wrap mode ({', '.join(tx.WRAP_MODES)}) or a list of 2 (s, t), "
+                f"got {_got(v)}")
+
+
+_WrapMode = _named_choice("wrap mode", tx.WRAP_MODES)
+_WrapModes = Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]   # (s, t)
+_Filter = _named_choice("texture filter", tx.FILTERS)
+
+
+#: The pydantic type of each kind of field (`luxel.scene.fields.KINDS`) but "number",
+#: which is typed by its range.
+_KINDS = {"vector": _Vec3, "unit": _Vec3, "colour": _Colour, "triple": _seq(3, _num(ge=0)),
+          "pair": _seq(2), "pair_or_number": _seq(2, scalar=True), "name": _Str,
+          "wrap": _WrapModes, "filter": _Filter}
+
+
+def _fields_model(title, fields, type_name=None, type_optional=False):
+    """The model of a scene type's field table (`luxel.scene.fields`): a key per Field, in
+    order, typed by its kind and range; after a ``type`` key when ``type_name`` is given
+    (``type_optional``: it may be left out)."""
+    model = {}
+    if type_name is not None:
+        model["type"] = (Literal[type_name], type_name if type_optional else ...)
+    for f in fields.values():
+        kind = _num(**f.bounds) if f.kind == "number" else _KINDS[f.kind]
+        model[f.key] = (kind, ...) if f.required else (Optional[kind], None)
+    return create_model(title, __base__=_Spec, **model)
+
+
 def _tagged(members, kind, discriminate, explain):
     """A discriminated union; `discriminate(value)` returns a member's tag or None (which
     becomes a 'choice' error: `explain(loc, value)` says what the entry should be)."""
@@ -113,28 +163,10 @@ def _tagged(members, kind, discriminate, explain):
 
 
 # --- cameras
-class _Perspective(_Spec):
-    type: Literal["perspective"] = "perspective"
-    eye: _Vec3
-    target: _Vec3
-    up: Optional[_Vec3] = None
-    fovy_degrees: Optional[_num(gt=0, lt=180)] = None
-    near: Optional[_num(gt=0)] = None
-    far: Optional[_Num] = None
-
-
-class _Orthographic(_Spec):
-    type: Literal["orthographic"]
-    eye: _Vec3
-    target: _Vec3
-    up: Optional[_Vec3] = None
-    height: Optional[_num(gt=0)] = None
-    near: Optional[_num(gt=0)] = None
-    far: Optional[_Num] = None
-
-
-_CAMERAS = {"perspective": (_Perspective, Camera),
-            "orthographic": (_Orthographic, OrthographicCamera)}
+_CAMERAS = {"perspective": (_fields_model("_Perspective", Camera.FIELDS, "perspective", True),
+                            Camera),
+            "orthographic": (_fields_model("_Orthographic", OrthographicCamera.FIELDS,
+                                           "orthographic"), OrthographicCamera)}
 
 
 def _camera_tag(v):
@@ -154,35 +186,9 @@ _CameraSpec = _tagged({t: s for t, (s, _) in _CAMERAS.items()}, "camera", _camer
                       _camera_choice)
 
 
-# --- lights (the classes come from LIGHT_TYPES by name)
-class _Point(_Spec):
-    type: Literal["point"]
-    position: _Vec3
-    intensity: Optional[_Colour] = None
-    d0: Optional[_num(gt=0)] = None
-    attenuation: Optional[_seq(3, _num(ge=0))] = None
-
-
-class _Directional(_Spec):
-    type: Literal["directional"]
-    direction: _Vec3
-    intensity: Optional[_Colour] = None
-
-
-class _Spot(_Spec):
-    type: Literal["spot"]
-    position: _Vec3
-    direction: _Vec3
-    intensity: Optional[_Colour] = None
-    cutoff_degrees: Optional[_num(gt=0, le=90)] = None
-    exponent: Optional[_num(ge=0, le=128)] = None
-    d0: Optional[_num(gt=0)] = None
-    attenuation: Optional[_seq(3, _num(ge=0))] = None
-
-
-_LIGHT_SPECS = {name: spec for name, spec in
-                (("point", _Point), ("directional", _Directional), ("spot", _Spot))
-                if name in LIGHT_TYPES}
+# --- lights: a model per class of LIGHT_TYPES, from its FIELDS
+_LIGHT_SPECS = {name: _fields_model(f"_{cls.__name__}Spec", cls.FIELDS, name)
+                for name, cls in LIGHT_TYPES.items()}
 
 
 def _light_tag(v):
@@ -274,50 +280,7 @@ _TextureSpec = _tagged({"file": _FileTexture, "checker": _CheckerTexture,
 
 
 # --- materials
-def _named_choice(what, choices):
-    """A string that must be one of `choices` (a registry), with did-you-mean."""
-
-    def check(v):
-        if not isinstance(v, str):
-            raise _fail(f"expected a {what} ({', '.join(choices)}), got {_got(v)}")
-        if v not in choices:
-            raise _fail(f"unknown {what} {v!r}{_suggest(v, list(choices))}")
-        return v
-
-    return Annotated[str, BeforeValidator(check)]
-
-
-def _wrap_pair(v):
-    if isinstance(v, str):
-        return [v, v]
-    if isinstance(v, (list, tuple)):
-        if len(v) != 2:
-            raise _fail(f"expected 2 wrap modes (s, t), got {len(v)}")
-        return v
-    raise _fail(f"expected a wrap mode ({', '.join(tx.WRAP_MODES)}) or a list of 2 (s, t), "
-                f"got {_got(v)}")
-
-
-_WrapMode = _named_choice("wrap mode", tx.WRAP_MODES)
-_WrapModes = Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]   # (s, t)
-_Filter = _named_choice("texture filter", tx.FILTERS)
-
-
-class _MaterialSpec(_Spec):
-    ambient: Optional[_Colour] = None
-    diffuse: Optional[_Colour] = None
-    specular: Optional[_Colour] = None
-    shininess: Optional[_num(ge=0)] = None
-    emission: Optional[_Colour] = None
-    texture: Optional[_Str] = None
-    texture_wrap: Optional[_WrapModes] = None
-    texture_filter: Optional[_Filter] = None
-    uv_scale: Optional[_seq(2, scalar=True)] = None
-    uv_offset: Optional[_seq(2)] = None
-    uv_rotation_degrees: Optional[_Num] = None
-    reflectivity: Optional[_Colour] = None          # kr, the ray tracer's (SPEC §6)
-    transparency: Optional[_Colour] = None          # kt
-    ior: Optional[_num(gt=0)] = None
+_MaterialSpec = _fields_model("_MaterialSpec", Material.FIELDS)
 
 
 # --- meshes

@@ -16,11 +16,10 @@ from ...errors import LuxelError
 from ...geometry import Mesh
 from ...image import atomic_write
 from ...shading.textures import Texture
-from ..camera import Camera, OrthographicCamera
 from ..lights import LIGHT_TYPES
 from ..materials import Material
 from .marks import _Dumper
-from .schema import _LIGHT_SPECS, _PRIMITIVES, _CheckerArgs
+from .schema import _CAMERAS, _LIGHT_SPECS, _PRIMITIVES, _CheckerArgs
 
 def _exact_degrees(radians):
     """Degrees d with math.radians(d) == radians when a nearby double has it: the one with
@@ -84,6 +83,28 @@ def _deep_plain(v):
     return v
 
 
+_CAMERA_TYPES = {cls: name for name, (_, cls) in _CAMERAS.items()}
+
+
+def _value(obj, f, value):
+    """A field's value as the file writes it, exact: degrees that read back to the same
+    radians, a unit vector that survives the reader's renormalisation, and a colour, pair
+    or wrap mode that is only written when changed as one value when its parts are equal."""
+    if f.unit == "degrees":
+        return _exact_degrees(value)
+    if f.kind == "number":
+        return float(value)
+    if f.kind == "unit":
+        return _stable_units(value, lambda w: np.array(
+            [getattr(type(obj)(**{f.attr: row}), f.attr) for row in w]))[0].tolist()
+    if f.kind in ("filter", "name"):
+        return value
+    parts = list(value) if f.kind == "wrap" else value.tolist()
+    if f.written == "changed" and f.kind != "pair" and all(p == parts[0] for p in parts):
+        return parts[0]
+    return parts
+
+
 class _Writer:
     def __init__(self, scene, folder, stem="scene"):
         self.scene, self.folder, self.stem = scene, folder, stem
@@ -127,82 +148,45 @@ class _Writer:
         return doc
 
     def camera(self, name, cam):
-        base = {"eye": cam.eye.tolist(), "target": cam.target.tolist(), "up": cam.up.tolist()}
-        if type(cam) is OrthographicCamera:
-            return {"type": "orthographic", **base, "height": cam.height,
-                    "near": cam.near, "far": cam.far}
-        if type(cam) is Camera:
-            return {"type": "perspective", **base, "fovy_degrees": _exact_degrees(cam.fovy),
-                    "near": cam.near, "far": cam.far}
-        raise LuxelError(f"Scene.to_file: cameras[{name!r}] is a {type(cam).__name__}; scene "
-                         f"files hold Camera and OrthographicCamera")
+        kind = _CAMERA_TYPES.get(type(cam))
+        if kind is None:
+            raise LuxelError(f"Scene.to_file: cameras[{name!r}] is a {type(cam).__name__}; "
+                             f"scene files hold Camera and OrthographicCamera")
+        return {"type": kind, **self.fields(cam, type(cam).FIELDS)}
 
     def light(self, i, light):
         names = [n for n, cls in LIGHT_TYPES.items() if type(light) is cls and n in _LIGHT_SPECS]
         if not names:
             raise LuxelError(f"Scene.to_file: lights[{i}] is a {type(light).__name__}, which "
                              f"scene files do not know (LIGHT_TYPES: {', '.join(LIGHT_TYPES)})")
-        kind = names[0]
-        entry = {"type": kind}
-        if kind in ("point", "spot"):
-            entry["position"] = light.position.tolist()
-        if kind in ("directional", "spot"):
-            entry["direction"] = _stable_units(light.direction, lambda w: np.array(
-                [type(light)(direction=row).direction for row in w]))[0].tolist()
-        entry["intensity"] = light.intensity.tolist()
-        if kind == "spot":
-            entry["cutoff_degrees"] = _exact_degrees(light.cutoff)
-            entry["exponent"] = light.exponent
-        if kind in ("point", "spot"):
-            kc, kl, kq = light.attenuation.tolist()
-            if kl == 1.0 and kq == 0.0:
-                entry["d0"] = kc
-            else:
-                entry["attenuation"] = [kc, kl, kq]
-        return entry
+        return {"type": names[0], **self.fields(light, type(light).FIELDS)}
 
     def material(self, m):
         if id(m) not in self.materials:
             name = f"material_{len(self.materials) + 1}"
-            entry = {"ambient": m.ambient.tolist(), "diffuse": m.diffuse.tolist(),
-                     "specular": m.specular.tolist(), "shininess": float(m.shininess),
-                     "emission": m.emission.tolist()}
-            entry.update(self.texture_fields(m, name))
-            entry.update(self.ray_fields(m))
-            self.materials[id(m)] = (name, entry)
+            self.materials[id(m)] = (name, self.fields(m, Material.FIELDS, _DEFAULT_MATERIAL,
+                                                       name))
         return self.materials[id(m)][0]
 
-    def texture_fields(self, m, name):
-        """A material's texture keys that differ from Material()'s defaults, exact."""
-        d, out = _DEFAULT_MATERIAL, {}
-        if m.texture is not None:
-            out["texture"] = self.texture(m.texture, name)
-        if tuple(m.texture_wrap) != tuple(d.texture_wrap):
-            s, t = m.texture_wrap
-            out["texture_wrap"] = s if s == t else [s, t]
-        if m.texture_filter != d.texture_filter:
-            out["texture_filter"] = m.texture_filter
-        if not np.array_equal(m.uv_scale, d.uv_scale):
-            su, sv = m.uv_scale.tolist()
-            out["uv_scale"] = su if su == sv else [su, sv]
-        if not np.array_equal(m.uv_offset, d.uv_offset):
-            out["uv_offset"] = m.uv_offset.tolist()
-        if m.uv_rotation != d.uv_rotation:
-            out["uv_rotation_degrees"] = _exact_degrees(m.uv_rotation)
-        return out
-
-    @staticmethod
-    def ray_fields(m):
-        """A material's ray-tracing keys (SPEC §6) that differ from Material()'s defaults."""
-        d, out = _DEFAULT_MATERIAL, {}
-        for key in ("reflectivity", "transparency"):
-            value = getattr(m, key)
-            if not np.array_equal(value, getattr(d, key)):
-                r, g, b = value.tolist()
-                out[key] = r if r == g == b else [r, g, b]
-        if m.ior != d.ior:
-            out["ior"] = float(m.ior)
-        return out
+    def fields(self, obj, fields, default=None, name=None):
+        """The entry of ``obj`` (a camera, light or material) by its field table: every
+        field written 'always', and those written when 'changed' that differ from
+        ``default``'s, each exactly (see `_value`). ``name``: the material's, for a
+        texture's errors."""
+        entry = {}
+        for f in fields.values():
+            if f.unchanged(obj, default):
+                continue
+            value = getattr(obj, f.attr)
+            if f.key == "texture":
+                entry[f.key] = self.texture(value, name)
+            elif f.key == "d0":                 # d0, or the general triple when it is not one
+                kc, kl, kq = obj.attenuation.tolist()
+                entry.update({"d0": kc} if kl == 1.0 and kq == 0.0 else
+                             {"attenuation": [kc, kl, kq]})
+            elif f.key != "attenuation":
+                entry[f.key] = _value(obj, f, value)
+        return entry
 
     def texture(self, tex, material_name):
         if not isinstance(tex, Texture):

@@ -1,0 +1,80 @@
+"""The field tables (luxel.scene.fields) that the scene format is made from: the committed
+docs/scene-format.md is what scripts/scene_format.py writes from them, and each bound in a
+table is the one both the file reader and the constructor enforce."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import pytest
+
+import luxel as lx
+from luxel.scene.lights import LIGHT_TYPES
+
+ROOT = Path(__file__).resolve().parents[1]
+TYPES = {"camera perspective": lx.Camera, "camera orthographic": lx.OrthographicCamera,
+         **{f"light {name}": cls for name, cls in LIGHT_TYPES.items()}, "material": lx.Material}
+
+
+def _script():
+    spec = importlib.util.spec_from_file_location("scene_format",
+                                                  ROOT / "scripts" / "scene_format.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_committed_reference_is_up_to_date():
+    committed = (ROOT / "docs" / "scene-format.md").read_text(encoding="utf-8")
+    assert committed == _script().document(), \
+        "docs/scene-format.md is stale: run python scripts/scene_format.py"
+
+
+def _entry(what, key, value):
+    """A scene file (text) whose camera / light / material sets `key` to `value`."""
+    kind, _, name = what.partition(" ")
+    camera = "camera: {eye: [0, 0, 5], target: [0, 0, 0]}\n"
+    if kind == "camera":
+        return f"camera: {{type: {name}, eye: [0, 0, 5], target: [0, 0, 0], {key}: {value}}}\n"
+    if kind == "light":
+        required = {"position": "[0, 0, 0]", "direction": "[0, -1, 0]"}
+        keys = {k: v for k, v in required.items() if LIGHT_TYPES[name].FIELDS.get(k)}
+        keys[key] = value
+        fields = ", ".join(f"{k}: {v}" for k, v in keys.items())
+        return camera + f"lights: [{{type: {name}, {fields}}}]\n"
+    return camera + f"materials: {{m: {{{key}: {value}}}}}\n"
+
+
+BOUNDED = [(what, f) for what, cls in TYPES.items() for f in cls.FIELDS.values() if f.bounds]
+
+
+@pytest.mark.parametrize("what, field", BOUNDED, ids=[f"{w} {f.key}" for w, f in BOUNDED])
+def test_each_bound_is_enforced_by_the_reader_and_the_constructor(tmp_path, what, field):
+    cls = TYPES[what]
+    for op, bound in field.bounds.items():
+        outside = bound - 1e-9 if op in ("gt", "ge") else bound + 1e-9
+        inside = bound + 1e-9 if op in ("gt", "ge") else bound - 1e-9
+        if op in ("gt", "lt"):
+            outside = bound                            # an open end refuses the bound itself
+        path = tmp_path / "s.yaml"
+        path.write_text(_entry(what, field.key, outside))
+        with pytest.raises(lx.LuxelError, match=rf"{field.key}: must be "):
+            lx.Scene.from_file(path)
+        path.write_text(_entry(what, field.key, inside))
+        lx.Scene.from_file(path)
+        radians = math.radians if field.unit == "degrees" else float
+        with pytest.raises(lx.LuxelError, match=rf"{field.attr} must be in"):
+            cls(**{field.attr: radians(outside)})
+        cls(**{field.attr: radians(inside)})
+
+
+def test_the_schema_has_each_table_s_keys_in_order():
+    from luxel.scene.io import schema
+
+    models = {"camera perspective": schema._CAMERAS["perspective"][0],
+              "camera orthographic": schema._CAMERAS["orthographic"][0],
+              **{f"light {n}": m for n, m in schema._LIGHT_SPECS.items()},
+              "material": schema._MaterialSpec}
+    for what, cls in TYPES.items():
+        keys = [k for k in models[what].model_fields if k != "type"]
+        assert keys == list(cls.FIELDS), what
