@@ -18,6 +18,7 @@ import re
 import tempfile
 import time
 import zlib
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -299,18 +300,22 @@ def remove_stale_temporaries(folder, now=None):
     return removed
 
 
-def atomic_write(target, write):
-    """``write(binary file)`` into a temporary file beside ``target``, then a rename over
-    it, so a failure (or a signal) never leaves half a file; the temporary is removed on
-    any exception. Stale temporaries of earlier, killed writers are removed first."""
+@contextmanager
+def atomic_path(target, suffix=""):
+    """The name of a new, empty temporary file beside ``target`` (ending in ``.tmp`` and
+    ``suffix``, for writers that pick a format by the extension), renamed over ``target``
+    when the block ends, so a failure (or a signal) never leaves half a file; the
+    temporary is removed on any exception. Stale temporaries of earlier, killed writers
+    are removed first."""
     target = Path(target)
     folder = target.parent if str(target.parent) else Path(".")
     remove_stale_temporaries(folder)
     name = target.name[:100]                 # room for the pid and the random part
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}.", suffix=".tmp", dir=folder)
+    fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}.", suffix=".tmp" + suffix,
+                               dir=folder)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as fh:
-            write(fh)
+        yield tmp
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, target)
     except BaseException:
@@ -319,6 +324,13 @@ def atomic_write(target, write):
         except OSError:
             pass
         raise
+
+
+def atomic_write(target, write):
+    """``write(binary file)`` into a temporary file beside ``target``, then a rename over
+    it (`atomic_path`)."""
+    with atomic_path(target) as tmp, open(tmp, "wb") as fh:
+        write(fh)
 
 
 def _check_target(path):

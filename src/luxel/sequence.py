@@ -20,13 +20,12 @@ import json
 import os
 import re
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from .errors import LuxelError
-from .image import _umask, atomic_write, image_format, save_image
+from .image import atomic_path, atomic_write, image_format, save_image
 
 VIDEO_FORMATS = (".mp4", ".gif")
 _PATTERN = re.compile(r"%0?(\d*)d")
@@ -109,21 +108,12 @@ class FrameSink:
         a temporary file, rename it over OUT and remove the frames' folder."""
         if self.kind != "video":
             return
-        fd, tmp = tempfile.mkstemp(prefix=f".{self.out.name}.", suffix=".tmp" + self.out.suffix,
-                                   dir=self.out.parent if str(self.out.parent) else ".")
-        os.close(fd)
-        try:
+        with atomic_path(self.out, suffix=self.out.suffix) as tmp:
             images = (_read(self.path(k)) for k in frames)
             if self.out.suffix.lower() == ".gif":
                 _write_gif(tmp, images, self.fps)
             else:
                 _write_mp4(tmp, images, self.fps)
-            os.chmod(tmp, 0o666 & ~_umask())
-            os.replace(tmp, self.out)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
-            raise
         shutil.rmtree(self.folder, ignore_errors=True)
 
     def __str__(self):

@@ -69,7 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from luxel.errors import LuxelError
-from luxel.geometry.mesh import Mesh
+from luxel.geometry.mesh import Mesh, concatenate
 from luxel.geometry.polygons import ear_clip, triangulate
 
 __all__ = ["load_mesh", "SUPPORTED_EXTENSIONS"]
@@ -601,12 +601,6 @@ def _computed_normals(positions, faces, weld):
 
 def _concatenate(meshes) -> Mesh:
     """One Mesh holding all of `meshes` (their normals already unit)."""
-    offsets = np.cumsum([0] + [m.vertex_count for m in meshes[:-1]])
-    positions = np.concatenate([m.positions for m in meshes])
-    faces = np.concatenate([m.faces.astype(np.int64) + o for m, o in zip(meshes, offsets)])
-    normals = np.concatenate([m.normals for m in meshes])
-    uvs = None
-    if any(m.uvs is not None for m in meshes):
-        uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((m.vertex_count, 2))
-                              for m in meshes])
+    positions, normals, uvs, faces = concatenate(
+        [(m.positions, m.normals, m.uvs, m.faces) for m in meshes])
     return Mesh(positions, faces, normals, uvs)

@@ -37,7 +37,7 @@ import numpy as np
 from luxel.errors import LuxelError
 from luxel.transforms import transform_points
 
-__all__ = ["Mesh", "FALLBACK_NORMAL"]
+__all__ = ["Mesh", "FALLBACK_NORMAL", "concatenate"]
 
 FALLBACK_NORMAL = np.array([0.0, 0.0, 1.0])
 _REL_EPS = 1e-12
@@ -270,3 +270,22 @@ class Mesh:
         label = f" {self.name!r}" if self.name else ""
         return (f"<Mesh{label}: {self.vertex_count} vertices, "
                 f"{self.triangle_count} triangles, uvs={'yes' if self.uvs is not None else 'no'}>")
+
+
+def concatenate(parts, uvs_always=False):
+    """(positions (V, 3), normals (V, 3), uvs (V, 2) or None, faces (F, 3)) of ``parts``,
+    each a tuple of those four arrays, as one set of arrays: each part's faces offset by
+    the vertices of the parts before it. ``uvs`` holds zeros for a part without any; it is
+    None when no part has uvs, unless ``uvs_always``."""
+    if not parts:
+        return (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)) if uvs_always else None,
+                np.zeros((0, 3), np.int64))
+    offsets = np.cumsum([0] + [len(p[0]) for p in parts[:-1]])
+    positions = np.concatenate([p[0] for p in parts])
+    normals = np.concatenate([p[1] for p in parts])
+    faces = np.concatenate([p[3].astype(np.int64) + o for p, o in zip(parts, offsets)])
+    uvs = None
+    if uvs_always or any(p[2] is not None for p in parts):
+        uvs = np.concatenate([p[2] if p[2] is not None else np.zeros((len(p[0]), 2))
+                              for p in parts])
+    return positions, normals, uvs, faces

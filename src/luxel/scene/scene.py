@@ -13,6 +13,7 @@ from .. import transforms as T
 from ..buffers import aligned_empty
 from ..errors import LuxelError
 from ..geometry import Mesh
+from ..geometry.mesh import concatenate
 from ..shading.textures import pack_textures
 from .lights import Light, pack_lights
 from .materials import DEFAULT_MATERIAL, Material
@@ -184,28 +185,22 @@ def _concatenate(nodes, material_index):
     (positions (V, 3), normals (V, 3), uvs (V, 2), faces int32 (F, 3), face_material
     int32 (F,), face_flat bool (F,), parts, vertices (V, 8): see DrawList), each array
     read-only."""
-    positions, normals, uvs, faces, face_material, face_flat, parts = [], [], [], [], [], [], []
-    base = base_face = 0
+    meshes, face_material, face_flat, parts = [], [], [], []
+    base_face = 0
     for node, M, material in nodes:
         mesh = node.mesh
-        positions.append(T.transform_points(M, mesh.positions))
-        normals.append(_transform_normals(M, mesh.normals))
-        uvs.append(mesh.uvs if mesh.uvs is not None else np.zeros((mesh.vertex_count, 2)))
         # A mirroring transform turns counter-clockwise faces clockwise: keep them front-facing.
         corners = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
-        faces.append(corners + base)
+        meshes.append((T.transform_points(M, mesh.positions), _transform_normals(M, mesh.normals),
+                       mesh.uvs, corners))
         face_material.append(np.full(len(mesh.faces), material_index[id(material)], np.int32))
         face_flat.append(np.full(len(mesh.faces), mesh.flat))
         parts.append((node, M, base_face, base_face + mesh.triangle_count))
-        base += mesh.vertex_count
         base_face += mesh.triangle_count
-    if not nodes:
-        arrays = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((0, 3), np.int32),
-                  np.zeros(0, np.int32), np.zeros(0, bool))
-    else:
-        arrays = (np.concatenate(positions), np.concatenate(normals), np.concatenate(uvs),
-                  np.concatenate(faces).astype(np.int32), np.concatenate(face_material),
-                  np.concatenate(face_flat))
+    positions, normals, uvs, faces = concatenate(meshes, uvs_always=True)
+    arrays = (positions, normals, uvs, faces.astype(np.int32),
+              np.concatenate(face_material) if nodes else np.zeros(0, np.int32),
+              np.concatenate(face_flat) if nodes else np.zeros(0, bool))
     for a in arrays:
         a.flags.writeable = False
     return (*arrays, parts, interleave_vertices(*arrays[:3]))
