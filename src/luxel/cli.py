@@ -247,22 +247,47 @@ def _python_threads_running():
 
 PIXELS = click.IntRange(1, MAX_SIZE)
 
+_WRITTEN = ("Image file to write; the format follows the extension (.png, .jpg, ...). "
+            "Written atomically: a failed write leaves no partial file.")
+
+#: The options several commands take: declarations and everything but what a command says
+#: of its own (its default, its help), given to `option`.
+_OPTIONS = {
+    "output": (("-o", "--output"), {"type": click.Path(dir_okay=False, path_type=Path)}),
+    "width": (("--width",), {"type": PIXELS, "show_default": True, "metavar": "PIXELS"}),
+    "height": (("--height",), {"type": PIXELS, "show_default": True, "metavar": "PIXELS"}),
+    "specular": (("--specular",), {
+        "type": click.Choice(SPECULARS, case_sensitive=False), "default": "phong",
+        "show_default": True,
+        "help": "Specular term: 'phong' is (R·V)^n of eq. (24); 'blinn' is Blinn-Phong (N·H)^n."}),
+    "srgb": (("--srgb",), {
+        "is_flag": True, "default": False,
+        "help": "Encode the output as sRGB (default: linear values written as they are, "
+                "as classic OpenGL does)."}),
+    "camera": (("--camera", "camera_name"), {"default": None, "metavar": "NAME"}),
+    "cull": (("--cull/--no-cull",), {"default": True, "show_default": True}),
+    "renderer": (("--renderer",), {"type": click.Choice(RENDERERS, case_sensitive=False),
+                                   "default": "raster", "show_default": True}),
+    "max_depth": (("--max-depth",), {"type": click.IntRange(0, 30), "default": 5,
+                                     "show_default": True}),
+    "shadows": (("--shadows/--no-shadows",), {}),
+    "fresnel": (("--fresnel",), {"is_flag": True, "default": False}),
+}
+
+
+def option(name, **own):
+    """The click option `name` of _OPTIONS, with the command's own settings (``own``)."""
+    decls, shared = _OPTIONS[name]
+    return click.option(*decls, **{**shared, **own})
+
 
 @main.command(short_help="Render one sphere under flat, Gouraud and Phong shading, side by side.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path),
-              default=Path("demo.png"), show_default=True,
-              help="Image file to write; the format follows the extension (.png, .jpg, ...). "
-                   "Written atomically: a failed write leaves no partial file.")
-@click.option("--width", type=PIXELS, default=480, show_default=True, metavar="PIXELS",
-              help="Width of EACH panel in pixels (the strip is three panels wide).")
-@click.option("--height", type=PIXELS, default=480, show_default=True, metavar="PIXELS",
-              help="Height of EACH panel in pixels (the strip adds a label band below).")
-@click.option("--specular", type=click.Choice(SPECULARS, case_sensitive=False), default="phong",
-              show_default=True,
-              help="Specular term: 'phong' is (R·V)^n of eq. (24); 'blinn' is Blinn-Phong (N·H)^n.")
-@click.option("--srgb", is_flag=True, default=False,
-              help="Encode the output as sRGB (default: linear values written as they are, "
-                   "as classic OpenGL does).")
+@option("output", default=Path("demo.png"), show_default=True, help=_WRITTEN)
+@option("width", default=480, help="Width of EACH panel in pixels (the strip is three panels wide).")
+@option("height", default=480,
+        help="Height of EACH panel in pixels (the strip adds a label band below).")
+@option("specular")
+@option("srgb")
 @click.option("--shading", type=click.Choice(SHADINGS, case_sensitive=False), default=None,
               help="Render only this shading mode, as one plain image of --width x --height "
                    "with no labels, instead of the three-panel strip.")
@@ -484,48 +509,35 @@ def _open_scene(spinner, command, scene, camera_name):
 
 @main.command(short_help="Render a scene file (YAML or JSON) to an image.")
 @click.argument("scene", type=SCENE_FILE, metavar="SCENE")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Image file to write; the format follows the extension (.png, .jpg, ...). "
-                   "Written atomically: a failed write leaves no partial file. "
-                   "[default: the scene file's name with .png, in the current folder]")
-@click.option("--width", type=PIXELS, default=640, show_default=True, metavar="PIXELS",
-              help="Image width in pixels.")
-@click.option("--height", type=PIXELS, default=480, show_default=True, metavar="PIXELS",
-              help="Image height in pixels.")
+@option("output", default=None, help=_WRITTEN + " [default: the scene file's name with .png, "
+                                                 "in the current folder]")
+@option("width", default=640, help="Image width in pixels.")
+@option("height", default=480, help="Image height in pixels.")
 @click.option("--shading", type=click.Choice(RENDER_SHADINGS, case_sensitive=False),
               default="phong", show_default=True,
               help="Shading mode (SPEC §4): 'flat' evaluates eq. (26) once per triangle, "
                    "'gouraud' at the vertices and interpolates the colours, 'phong' at every "
                    "pixel with interpolated normals; 'wireframe' draws only the triangles' "
                    "edges (hidden lines removed).")
-@click.option("--specular", type=click.Choice(SPECULARS, case_sensitive=False), default="phong",
-              show_default=True,
-              help="Specular term: 'phong' is (R·V)^n of eq. (24); 'blinn' is Blinn-Phong (N·H)^n.")
-@click.option("--camera", "camera_name", default=None, metavar="NAME",
-              help="Which of the file's cameras to look through (its name under 'cameras:'; "
-                   "a single 'camera:' is named 'default'). [default: the first one listed; "
-                   "a file with no camera is framed automatically: see 'luxel info']")
-@click.option("--srgb", is_flag=True, default=False,
-              help="Encode the output as sRGB (default: linear values written as they are, "
-                   "as classic OpenGL does).")
-@click.option("--cull/--no-cull", default=True, show_default=True,
-              help="Back-face culling: --no-cull also draws triangles seen from behind "
-                   "(open meshes, single-sided planes seen from below). Rasterizer only.")
-@click.option("--renderer", type=click.Choice(RENDERERS, case_sensitive=False), default="raster",
-              show_default=True,
-              help="'raster': the z-buffer pipeline with --shading; 'raytrace': the Whitted ray "
-                   "tracer (shadows, mirror reflection, refraction; SPEC §6).")
-@click.option("--max-depth", type=click.IntRange(0, 30), default=5, show_default=True,
-              help="Ray tracer: reflection/refraction bounces; a ray beyond them returns black.")
+@option("specular")
+@option("camera", help="Which of the file's cameras to look through (its name under 'cameras:'; "
+                       "a single 'camera:' is named 'default'). [default: the first one listed; "
+                       "a file with no camera is framed automatically: see 'luxel info']")
+@option("srgb")
+@option("cull", help="Back-face culling: --no-cull also draws triangles seen from behind "
+                     "(open meshes, single-sided planes seen from below). Rasterizer only.")
+@option("renderer", help="'raster': the z-buffer pipeline with --shading; 'raytrace': the "
+                         "Whitted ray tracer (shadows, mirror reflection, refraction; SPEC §6).")
+@option("max_depth",
+        help="Ray tracer: reflection/refraction bounces; a ray beyond them returns black.")
 @click.option("--samples", type=click.IntRange(1, 1024), default=1, show_default=True,
               help="Samples per pixel. Rasterizer: 1, 2, 4, 8 or 16, multisampling as GL does "
                    "it (coverage and depth per sample, shading once per pixel). Ray tracer: a "
                    "square number (1, 4, 9, 16, ...) laid out as a jittered grid; 1 traces the "
                    "pixel centre.")
-@click.option("--shadows/--no-shadows", default=None,
-              help="Cast shadows. Ray tracer: shadow rays (transparent occluders pass kt of the "
-                   "light), on unless --no-shadows. Rasterizer: shadow maps, off unless "
-                   "--shadows.")
+@option("shadows", default=None,
+        help="Cast shadows. Ray tracer: shadow rays (transparent occluders pass kt of the "
+             "light), on unless --no-shadows. Rasterizer: shadow maps, off unless --shadows.")
 @click.option("--shadow-map-size", type=int, default=1024, show_default=True, metavar="TEXELS",
               help="Rasterizer with --shadows: each shadow map's side in texels (1 to 16384).")
 @click.option("--shadow-filter", type=click.Choice(("none", "pcf"), case_sensitive=False),
@@ -534,8 +546,7 @@ def _open_scene(spinner, command, scene, camera_name):
                    "closer filtering over 3x3 texels.")
 @click.option("--edges", is_flag=True, default=False,
               help="Rasterizer: draw each triangle's edges over the shaded image.")
-@click.option("--fresnel", is_flag=True, default=False,
-              help="Ray tracer: Schlick's Fresnel weights for reflection and refraction.")
+@option("fresnel", help="Ray tracer: Schlick's Fresnel weights for reflection and refraction.")
 @click.option("--frame", type=int, default=None, metavar="K",
               help="Render frame K of the file's animation (its 'animation:' section) as a "
                    "still: the same pixels as frame K of 'luxel animate'. [default: the scene "
@@ -592,36 +603,25 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
 
 @main.command(short_help="Every term of eq. (26) of a scene as a labelled contact sheet.")
 @click.argument("scene", type=SCENE_FILE, metavar="SCENE")
-@click.option("-o", "--output", type=click.Path(dir_okay=False, path_type=Path), default=None,
-              help="Image file for the contact sheet (.png, .jpg, ...), written atomically. "
-                   "[default: the scene file's name with -terms.png, in the current folder]")
-@click.option("--width", type=PIXELS, default=320, show_default=True, metavar="PIXELS",
-              help="Width of each panel's render in pixels.")
-@click.option("--height", type=PIXELS, default=240, show_default=True, metavar="PIXELS",
-              help="Height of each panel's render in pixels.")
+@option("output", default=None,
+        help="Image file for the contact sheet (.png, .jpg, ...), written atomically. "
+             "[default: the scene file's name with -terms.png, in the current folder]")
+@option("width", default=320, help="Width of each panel's render in pixels.")
+@option("height", default=240, help="Height of each panel's render in pixels.")
 @click.option("--shading", type=click.Choice(SHADINGS, case_sensitive=False), default="phong",
               show_default=True, help="Shading mode (SPEC §4), as for 'luxel render'.")
-@click.option("--specular", type=click.Choice(SPECULARS, case_sensitive=False), default="phong",
-              show_default=True, help="'phong' (R·V)^n or 'blinn' (N·H)^n.")
-@click.option("--camera", "camera_name", default=None, metavar="NAME",
-              help="Which of the file's cameras to look through, as for 'luxel render'.")
-@click.option("--renderer", type=click.Choice(RENDERERS, case_sensitive=False), default="raster",
-              show_default=True,
-              help="'raster', or 'raytrace' (adds each light's shadow verdict and the first "
-                   "hit's local, reflected and refracted colour).")
+@option("specular", help="'phong' (R·V)^n or 'blinn' (N·H)^n.")
+@option("camera", help="Which of the file's cameras to look through, as for 'luxel render'.")
+@option("renderer", help="'raster', or 'raytrace' (adds each light's shadow verdict and the "
+                         "first hit's local, reflected and refracted colour).")
 @click.option("--light", "lights", type=int, multiple=True, metavar="K",
               help="Show only light K's panels (0 is the file's first light; repeat for "
                    "several). [default: every light]")
-@click.option("--srgb", is_flag=True, default=False,
-              help="Show the colour panels sRGB-encoded (default: linear, as the render).")
-@click.option("--cull/--no-cull", default=True, show_default=True,
-              help="Back-face culling (rasterizer).")
-@click.option("--max-depth", type=click.IntRange(0, 30), default=5, show_default=True,
-              help="Ray tracer: reflection/refraction bounces.")
-@click.option("--shadows/--no-shadows", default=True, show_default=True,
-              help="Ray tracer: shadow rays.")
-@click.option("--fresnel", is_flag=True, default=False,
-              help="Ray tracer: Schlick's Fresnel weights.")
+@option("srgb", help="Show the colour panels sRGB-encoded (default: linear, as the render).")
+@option("cull", help="Back-face culling (rasterizer).")
+@option("max_depth", help="Ray tracer: reflection/refraction bounces.")
+@option("shadows", default=True, show_default=True, help="Ray tracer: shadow rays.")
+@option("fresnel", help="Ray tracer: Schlick's Fresnel weights.")
 def explain(scene, output, width, height, shading, specular, camera_name, renderer, lights, srgb,
             cull, max_depth, shadows, fresnel):
     """Render the scene file SCENE once and write a contact sheet of eq. (26) term by term:
@@ -734,9 +734,8 @@ def info(scene, as_json):
               metavar="PIXELS", help="Frame width in pixels.")
 @click.option("--height", type=click.IntRange(1, 4096), default=480, show_default=True,
               metavar="PIXELS", help="Frame height in pixels.")
-@click.option("--camera", "camera_name", default=None, metavar="NAME",
-              help="Start from this camera of the file [default: the first one; a file with "
-                   "no camera is framed automatically].")
+@option("camera", help="Start from this camera of the file [default: the first one; a file "
+                       "with no camera is framed automatically].")
 def view(scene, host, port, no_browser, width, height, camera_name):
     """Serve an interactive view of the scene file SCENE on a local web page: drag to
     orbit, right/shift-drag to pan, wheel to zoom, double-click to reframe; switch
