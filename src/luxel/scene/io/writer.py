@@ -105,6 +105,18 @@ def _value(obj, f, value):
     return parts
 
 
+def _unique(name, default, taken):
+    """``name`` (``default`` unless it is a non-empty str), made unique among the names
+    ``taken`` by a suffix _2, _3, ...; added to them."""
+    base = name if isinstance(name, str) and name else default
+    name, k = base, 1
+    while name in taken:
+        k += 1
+        name = f"{base}_{k}"
+    taken.add(name)
+    return name
+
+
 class _Writer:
     def __init__(self, scene, folder, stem="scene"):
         self.scene, self.folder, self.stem = scene, folder, stem
@@ -194,12 +206,7 @@ class _Writer:
                              f"{type(tex).__name__}, not a luxel Texture")
         if id(tex) in self.textures:
             return self.textures[id(tex)][0]
-        base = tex.name if isinstance(tex.name, str) and tex.name else "texture"
-        name, k = base, 1
-        while name in self.texture_names:
-            k += 1
-            name = f"{base}_{k}"
-        self.texture_names.add(name)
+        name = _unique(tex.name, "texture", self.texture_names)
         source = getattr(tex, "source", None) or {}
         checker = source.get("checker") if set(source) == {"checker"} else None
         if set(source) == {"file"}:
@@ -245,12 +252,7 @@ class _Writer:
     def mesh(self, mesh):
         if id(mesh) in self.meshes:
             return self.meshes[id(mesh)][0]
-        base = mesh.name if isinstance(mesh.name, str) and mesh.name else "mesh"
-        name, k = base, 1
-        while name in self.mesh_names:
-            k += 1
-            name = f"{base}_{k}"
-        self.mesh_names.add(name)
+        name = _unique(mesh.name, "mesh", self.mesh_names)
         source = getattr(mesh, "source", None) or {}
         primitive = _PRIMITIVES.get(source.get("primitive"))
         if primitive is not None and set(source) <= set(primitive.model_fields):
