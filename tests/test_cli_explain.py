@@ -66,6 +66,18 @@ def test_explain_writes_a_contact_sheet(tmp_path, scene_file):
     assert not list(tmp_path.glob(".*.tmp"))
 
 
+def test_explain_raster_shadows_add_each_lights_visibility(tmp_path, scene_file):
+    plain, shadowed = tmp_path / "plain.png", tmp_path / "shadowed.png"
+    for out, flags in ((plain, ()), (shadowed, ("--shadows", "--shadow-map-size", 256))):
+        result = run("explain", scene_file, "-o", out, "--width", 48, "--height", 36, *flags)
+        assert result.exit_code == 0, result.stderr
+    with Image.open(plain) as a, Image.open(shadowed) as b:
+        assert b.size[0] > a.size[0]  # one more column: each light's visible s
+    line = one_line_error(run("explain", scene_file, "-o", tmp_path / "t.png", "--shadows",
+                              "--shadow-map-size", 0))
+    assert "explain: shadow_map_size must be" in line
+
+
 def test_explain_light_out_of_range(tmp_path, scene_file):
     line = one_line_error(run("explain", scene_file, "-o", tmp_path / "t.png", "--light", 2))
     assert "--light 2" in line and "has 2 lights (lights 0 to 1)" in line

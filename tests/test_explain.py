@@ -230,6 +230,71 @@ def test_ray_tracer_paths_and_shadows():
     assert (no_shadows.lights[0].visible[m] == 1).all()
 
 
+def shadow_scene():
+    """A sphere and a cube over a floor, lit by a point, a directional and a spot light: each
+    casts shadows on the floor and on the other."""
+    scene = lx.Scene(ambient=(0.05, 0.05, 0.05))
+    scene.add(lx.primitives.plane(width=8, depth=8, segments=4),
+              lx.Material(diffuse=0.7, specular=0.3, shininess=10))
+    scene.add(lx.primitives.sphere(radius=0.7, slices=24, stacks=12),
+              lx.Material(diffuse=(0.2, 0.5, 0.8), specular=0.5, shininess=30),
+              lx.transforms.translate(0.6, 0.8, 0))
+    scene.add(lx.primitives.cube(size=0.8), lx.Material(diffuse=(0.8, 0.3, 0.2)),
+              lx.transforms.translate(-1.2, 0.4, 0.6))
+    scene.add_light(lx.PointLight(position=(-1, 3, 1), intensity=(3, 3, 3), d0=1.0))
+    scene.add_light(lx.DirectionalLight(direction=np.array([0.6, -1, -0.3]) / math.sqrt(1.45),
+                                        intensity=(0.4, 0.4, 0.4)))
+    scene.add_light(lx.SpotLight(position=(2, 3, 2), direction=np.array([-2, -3, -2]) / math.sqrt(17),
+                                 intensity=(4, 4, 4), cutoff=math.radians(40), exponent=1, d0=1.0))
+    return scene
+
+
+def test_raster_shadow_maps_are_each_lights_visibility():
+    """With shadows=True the rasterizer's terms are the shadowed render's, and each light's
+    visible is its shadow maps' verdict: the ray tracer's shadow rays (the reference, on the
+    same triangles) agree away from shadow edges."""
+    scene, camera = shadow_scene(), lx.Camera(eye=(0, 4, 5), target=(0, 0.3, 0),
+                                               fovy=math.radians(50))
+    ex = lx.explain(scene, camera, W, H, shadows=True, shadow_map_size=1024)
+    frame = lx.render(scene, camera, W, H, shadows=True, shadow_map_size=1024)
+    assert np.array_equal(ex.color, frame.color) and ex.shadows
+    m = ex.mask
+    np.testing.assert_allclose(np.clip(ex.total, 0, 1)[m], ex.color[m], atol=1e-6)
+    traced = lx.explain(scene, camera, W, H, renderer="raytrace", analytic=False, max_depth=0)
+    same_face = m & (traced.frame.face_id == ex.frame.face_id)
+    for lt, ref in zip(ex.lights, traced.lights):
+        assert set(np.unique(lt.visible[m])) <= {0.0, 1.0}  # no PCF: a verdict
+        assert np.isnan(lt.visible[~m]).all()
+        shadowed = m & (lt.visible == 0) & (lt.attenuation > 0)
+        assert shadowed.sum() > 10, "every light casts a shadow here"
+        assert (lt.diffuse[shadowed] == 0).all() and (lt.specular[shadowed] == 0).all()
+        lit = ref.visible > 0
+        edge = np.zeros_like(lit)  # within a pixel of a change of the reference's verdict
+        edge[:, 1:] |= lit[:, 1:] != lit[:, :-1]
+        edge[:, :-1] |= lit[:, 1:] != lit[:, :-1]
+        edge[1:] |= lit[1:] != lit[:-1]
+        edge[:-1] |= lit[1:] != lit[:-1]
+        away = same_face & ~edge & (lt.attenuation > 0) & (lt.n_dot_l > 0)  # where it shines
+        agree = (lt.visible == 1) == lit
+        assert agree[away].mean() > 0.98, f"{100 * agree[away].mean():.1f} % agree"
+    unshadowed = lx.explain(scene, camera, W, H)
+    assert all(lt.visible is None for lt in unshadowed.lights)
+    assert (unshadowed.lights[0].diffuse >= ex.lights[0].diffuse).all()
+
+
+def test_explain_shares_the_renders_compiled_kernels():
+    """explain runs the kernels a render compiled, with the same argument types: no second
+    compiled variant of a shading kernel or of the ray tracer (each cost 25-75 s cold)."""
+    from luxel.raster.shade import shade_phong
+    from luxel.raytrace.trace import render_rows
+    scene = plane_scene(LIGHTS["gl"])
+    for renderer, kernel in (("raster", shade_phong), ("raytrace", render_rows)):
+        lx.render(scene, top_camera(), W, H, renderer=renderer)
+        compiled = set(kernel.signatures)
+        lx.explain(scene, top_camera(), W, H, renderer=renderer)
+        assert set(kernel.signatures) == compiled
+
+
 def test_bad_input_is_one_line_naming_explain():
     scene, camera = plane_scene(LIGHTS["gl"]), top_camera()
     with pytest.raises(lx.LuxelError, match=r"^explain: unknown shading mode 'toon'"):
@@ -238,6 +303,11 @@ def test_bad_input_is_one_line_naming_explain():
         lx.explain(scene, camera, W, H, renderer="raytrace", samples=4)
     with pytest.raises(lx.LuxelError, match=r"^explain: samples must be 1"):
         lx.explain(scene, camera, W, H, samples=4)  # no multisampled terms
+    with pytest.raises(lx.LuxelError, match=r"^explain: samples must be 1, got 4: a "
+                                            r"multisampled pixel averages"):
+        lx.explain(scene, camera, W, H, samples=4)
+    with pytest.raises(lx.LuxelError, match=r"^explain: shadow_map_size must be"):
+        lx.explain(scene, camera, W, H, shadows=True, shadow_map_size=0)
     with pytest.raises(lx.LuxelError, match=r"^explain: a wireframe has no terms"):
         lx.explain(scene, camera, W, H, shading="wireframe")
     with pytest.raises(lx.LuxelError, match=r"^explain: width"):

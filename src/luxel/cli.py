@@ -271,6 +271,14 @@ _OPTIONS = {
     "max_depth": (("--max-depth",), {"type": click.IntRange(0, 30), "default": 5,
                                      "show_default": True}),
     "shadows": (("--shadows/--no-shadows",), {}),
+    "shadow_map_size": (("--shadow-map-size",), {
+        "type": int, "default": 1024, "show_default": True, "metavar": "TEXELS",
+        "help": "Rasterizer with --shadows: each shadow map's side in texels (1 to 16384)."}),
+    "shadow_filter": (("--shadow-filter",), {
+        "type": click.Choice(("none", "pcf"), case_sensitive=False), "default": "none",
+        "show_default": True,
+        "help": "Rasterizer with --shadows: 'pcf' softens the shadow edge by percentage-closer "
+                "filtering over 3x3 texels."}),
     "fresnel": (("--fresnel",), {"is_flag": True, "default": False}),
 }
 
@@ -538,12 +546,8 @@ def _open_scene(spinner, command, scene, camera_name):
 @option("shadows", default=None,
         help="Cast shadows. Ray tracer: shadow rays (transparent occluders pass kt of the "
              "light), on unless --no-shadows. Rasterizer: shadow maps, off unless --shadows.")
-@click.option("--shadow-map-size", type=int, default=1024, show_default=True, metavar="TEXELS",
-              help="Rasterizer with --shadows: each shadow map's side in texels (1 to 16384).")
-@click.option("--shadow-filter", type=click.Choice(("none", "pcf"), case_sensitive=False),
-              default="none", show_default=True,
-              help="Rasterizer with --shadows: 'pcf' softens the shadow edge by percentage-"
-                   "closer filtering over 3x3 texels.")
+@option("shadow_map_size")
+@option("shadow_filter")
 @click.option("--edges", is_flag=True, default=False,
               help="Rasterizer: draw each triangle's edges over the shaded image.")
 @option("fresnel", help="Ray tracer: Schlick's Fresnel weights for reflection and refraction.")
@@ -620,10 +624,15 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
 @option("srgb", help="Show the colour panels sRGB-encoded (default: linear, as the render).")
 @option("cull", help="Back-face culling (rasterizer).")
 @option("max_depth", help="Ray tracer: reflection/refraction bounces.")
-@option("shadows", default=True, show_default=True, help="Ray tracer: shadow rays.")
+@option("shadows", default=None,
+        help="Cast shadows, as for 'luxel render': ray tracer: shadow rays, on unless "
+             "--no-shadows; rasterizer: shadow maps, off unless --shadows. Each light's panels "
+             "then show its visibility s.")
+@option("shadow_map_size")
+@option("shadow_filter")
 @option("fresnel", help="Ray tracer: Schlick's Fresnel weights.")
 def explain(scene, output, width, height, shading, specular, camera_name, renderer, lights, srgb,
-            cull, max_depth, shadows, fresnel):
+            cull, max_depth, shadows, shadow_map_size, shadow_filter, fresnel):
     """Render the scene file SCENE once and write a contact sheet of eq. (26) term by term:
     ambient, diffuse, specular and emission, each light's diffuse and specular with its
     formula, its attenuation, N·L and R·V in false colour, and the combined image last.
@@ -656,7 +665,8 @@ def explain(scene, output, width, height, shading, specular, camera_name, render
             ex = explain_scene(loaded, camera, width=width, height=height, shading=shading,
                                specular=specular, cull_backfaces=cull, renderer=renderer,
                                max_depth=max_depth, shadows=shadows, fresnel=fresnel,
-                               progress=progress)
+                               progress=progress, shadow_map_size=shadow_map_size,
+                               shadow_filter=shadow_filter.lower())
         spinner.update(f"luxel explain: drawing {output}")
         dpi = min(200, max(80, width / PANEL_INCHES))  # a panel about as wide as the render
         chosen = selected_lights(ex, list(lights) or None)

@@ -16,6 +16,7 @@ import numpy as np
 from .buffers import frame_buffers
 from .errors import LuxelError
 from .image import Frame, figure_pixels, save_image
+from .raster import shadows as shadow_maps
 from .render import checked_job, run_job
 from .scene.lights import DirectionalLight, SpotLight
 from .shading import illumination as il
@@ -31,11 +32,14 @@ class LightTerms:
     n_dot_l: max(N·L, 0); r_dot_v: what n raises, max(R·V, 0) (N·H with Blinn), 0 where
     the light does not reach the surface (N·L <= 0, outside a spot's cone) — each
     float32 (H, W), NaN where the pixel shows the background. visible: float32 (H, W),
-    s, the shadow ray's verdict (1 reaches, 0 blocked, the product of kt through
-    transparent occluders: the mean of the channels; transmission has them (H, W, 3));
-    0 too where the light does not shine at all (outside a spot's cone: no shadow ray
-    is cast there), 1 everywhere with shadows off; for the ray tracer; None for the
-    rasterizer, which has no shadows. Every array is a view into one array of the run.
+    s. Ray tracer: the shadow ray's verdict (1 reaches, 0 blocked, the product of kt
+    through transparent occluders: the mean of the channels; transmission has them
+    (H, W, 3)); 0 too where the light does not shine at all (outside a spot's cone: no
+    shadow ray is cast there), 1 everywhere with shadows off. Rasterizer with
+    shadows=True: the shadow maps' verdict (1 lit, 0 in shadow, the share of the texels
+    that pass with PCF) where the surface is seen, as the render weighs the light by it
+    (flat: at the face's centroid; Gouraud: at the vertices, interpolated); None for the
+    rasterizer without shadow maps. Every array is a view into one array of the run.
     """
 
     light: object
@@ -139,21 +143,34 @@ def _term_names(ex):
 
 def explain(scene, camera, width=640, height=480, shading="phong", specular="phong",
             cull_backfaces=True, renderer="raster", max_depth=5, shadows=None, fresnel=False,
-            analytic=True, samples=1, progress=None):
+            analytic=True, samples=1, progress=None, shadow_map_size=shadow_maps.DEFAULT_SIZE,
+            shadow_filter="none"):
     """Render ``scene`` as ``lx.render`` does with the same arguments and return every term
     of eq. (26) apart: an Explanation (see there for what each array is).
 
-    The terms are written by the same kernels that render (no second copy of the model),
-    in the same pass (benchmarks/raster.py prints what one explain costs against one
-    render). They are those of the surface seen through each pixel centre, so samples
-    must be 1 (no multisampling, one ray per pixel), and a wireframe has none.
+    The terms are written by the same kernels that render (no second copy of the model:
+    one compiled kernel serves both), in the same pass (benchmarks/raster.py prints what
+    one explain costs against one render). With shadows=True the rasterizer's terms are
+    those of the shadowed render (its shadow maps, shadow_map_size, shadow_filter, as
+    lx.render takes them), each light's visible the maps' verdict. The terms are those
+    of the surface seen through each pixel centre, so samples must be 1: a multisampled
+    pixel (or ray-traced samples) averages the colours of several surfaces and of the
+    background, which is no term of eq. (26) and has no N·L or attenuation; a wireframe
+    has no terms.
     """
     job = checked_job("explain", scene, camera, width, height, shading, specular,
                       cull_backfaces, renderer, max_depth, samples, shadows, fresnel, analytic,
                       progress, False, None)
     if job.get("side", job.get("samples")) != 1:
-        raise LuxelError(f"explain: samples must be 1 (the terms are those of the surface "
-                         f"seen through each pixel centre), got {samples}")
+        raise LuxelError(f"explain: samples must be 1, got {samples}: a multisampled pixel "
+                         f"averages several surfaces and the background, which have no one "
+                         f"term of eq. (26) (explain at a larger size instead)")
+    if renderer == "raster" and shadows:
+        try:
+            job["shadow_maps"] = (shadow_maps.check_size(shadow_map_size),
+                                  shadow_maps.check_filter(shadow_filter))
+        except LuxelError as exc:  # render's checks, named for explain
+            raise LuxelError("explain:" + str(exc).split(":", 1)[1]) from None
     if renderer == "raster" and shading == "wireframe":
         raise LuxelError("explain: a wireframe has no terms of eq. (26); choose 'flat', "
                          "'gouraud' or 'phong'")
@@ -168,29 +185,26 @@ def explain(scene, camera, width=640, height=480, shading="phong", specular="pho
 
 
 def _explanation(scene, job, frame, terms):
-    """The Explanation of one run: views into its terms array (no copies: a copy of each
-    term cost more than the render), the sums over lights added here."""
+    """The Explanation of one run: views into its terms array, the sums over lights too
+    (the kernels add them up as they store the terms). No copies and no passes over the
+    frame here: at 1920x1080 each pass over the strided views cost about a render."""
     n = len(scene.lights)
     raytrace = job["renderer"] == "raytrace"
+    shadow_mapped = not raytrace and job.get("shadow_maps") is not None
 
     def colour(first):
         return terms[..., first:first + 3]
 
     lights = []
-    diffuse = frame_buffers.empty(terms.shape[:2] + (3,), np.float32)
-    specular = frame_buffers.empty(terms.shape[:2] + (3,), np.float32)
-    diffuse.fill(0.0)
-    specular.fill(0.0)
     for k, light in enumerate(scene.lights):
         row = il.TERM_LIGHTS + il.LIGHT_TERMS * k
         transmission = colour(row + il.LT_VISIBLE) if raytrace else None
+        visible = (transmission.mean(axis=2) if raytrace else
+                   terms[..., row + il.LT_VISIBLE] if shadow_mapped else None)
         lights.append(LightTerms(
             light, colour(row + il.LT_DIFFUSE), colour(row + il.LT_SPECULAR),
             terms[..., row + il.LT_ATTENUATION], terms[..., row + il.LT_N_DOT_L],
-            terms[..., row + il.LT_R_DOT_V],
-            transmission.mean(axis=2) if raytrace else None, transmission))
-        diffuse += lights[-1].diffuse
-        specular += lights[-1].specular
+            terms[..., row + il.LT_R_DOT_V], visible, transmission))
     paths = {}
     if raytrace:
         first = il.term_rows(n)
@@ -198,10 +212,12 @@ def _explanation(scene, job, frame, terms):
                      refracted=colour(first + 6))
     textured = any(node.material is not None and node.material.texture is not None
                    for node, _, _ in scene.nodes())
-    return Explanation(colour(il.TERM_AMBIENT), diffuse, specular, colour(il.TERM_EMISSION),
+    return Explanation(colour(il.TERM_AMBIENT), colour(il.TERM_DIFFUSE),
+                       colour(il.TERM_SPECULAR), colour(il.TERM_EMISSION),
                        lights, frame.color, frame, frame.face_id != -1, job["renderer"],
                        job["shading"] if not raytrace else None, job["specular"],
-                       textured=textured, shadows=raytrace and bool(job["shadows"]), **paths)
+                       textured=textured,
+                       shadows=bool(job["shadows"]) if raytrace else shadow_mapped, **paths)
 
 
 def formulas(ex, light_terms):

@@ -8,12 +8,15 @@ The scalar factors (attenuation, N·L, R·V, visibility) are in false colour wit
 bar; the background, where they do not exist, is grey. Needs matplotlib (luxel[plot]).
 """
 
+import textwrap
+
 import numpy as np
 
 from .errors import LuxelError
 from .image import linear_to_srgb
 
 PANEL_INCHES = 2.4
+FORMULA_CHARS = 36  # about what fits under a panel at 8 pt
 BACKGROUND_GREY = "#808080"
 
 
@@ -66,7 +69,8 @@ def _rows(ex, lights):
                 f"max{spec[:-1]}, 0) where lit")]
         if lt.visible is not None:
             row.append(("scalar", lt.visible, f"light {k}: visible s",
-                        "shadow ray: 1 lit, 0 blocked, Π kt"))
+                        "shadow ray: 1 lit, 0 blocked, Π kt" if ex.renderer == "raytrace"
+                        else "shadow map: 1 lit, 0 in shadow"))
         rows.append(row)
     combined = ("colour", ex.color, "colour (the render)",
                 "clamp(local + kr·I_refl + kt·I_refr)" if ex.local is not None
@@ -119,5 +123,14 @@ def contact_sheet(ex, lights=None, srgb=False):
                                   interpolation="nearest")
                 fig.colorbar(image, ax=ax, fraction=0.046, pad=0.02).ax.tick_params(labelsize=6)
                 ax.set_title(title, fontsize=8)
-            ax.set_xlabel(formula, fontsize=8, family="DejaVu Sans")
+            ax.set_xlabel(_fitted(formula), fontsize=8, family="DejaVu Sans")
     return fig
+
+
+def _fitted(formula):
+    """formula on two lines, split at a space near its middle, when it is wider than a panel
+    (FORMULA_CHARS): constrained layout does not widen the figure for a label that
+    overhangs its panel, so the first column's was cut off at the left edge."""
+    if len(formula) <= FORMULA_CHARS:
+        return formula
+    return textwrap.fill(formula, len(formula) // 2 + 4, break_long_words=False)

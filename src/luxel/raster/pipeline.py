@@ -17,7 +17,7 @@ from numba import njit, prange
 
 from .. import transforms as T
 from ..buffers import frame_buffers
-from ..shading.illumination import SPECULAR_BLINN, SPECULAR_PHONG
+from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles,
                         nearest_samples, rasterize_tiles, sample_offsets, setup_triangles)
@@ -205,7 +205,7 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model, shadows)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
-                  table, n_levels, background, terms)
+                  table, n_levels, background, NO_TERMS if terms is None else terms)
     return color
 
 

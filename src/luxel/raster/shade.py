@@ -26,9 +26,11 @@ from numba import njit, prange
 
 from ..prefetch import AHEAD, prefetch, prefetch_corners
 from ..scene.scene import VERTEX_NORMAL, VERTEX_POSITION, VERTEX_UV
-from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, MAT_FILTER,
-                                    MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT,
-                                    TERM_LIGHTS, illuminate_batch, material_uv, modulate)
+from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, LT_SPECULAR,
+                                    MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
+                                    TERM_AMBIENT, TERM_DIFFUSE, TERM_EMISSION, TERM_LIGHTS,
+                                    TERM_SPECULAR, illuminate_batch, material_uv, modulate,
+                                    wants_terms)
 from ..shading.textures import FILTER_TRILINEAR, sample
 from ..shading.vec import cross, normalize, sub
 from .shadows import visibility_batch
@@ -197,25 +199,25 @@ def phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V):
 
 # --- lx.explain: the terms of eq. (26) one by one, out of these same kernels -------------
 #
-# Every step below takes a ``terms`` argument: None in a render, where Numba prunes each
-# `terms is (not) None` branch before typing (so a render compiles to the code it had), or
+# Every step below takes a ``terms`` argument: in a render one with no rows
+# (illumination.NO_TERMS, and (0, n) batches of it), which each step skips at run time, or
 # float64 (term_rows, n) rows (illumination.TERM_*, LT_*) that the step fills for its
-# points beside base and extra, unclamped; shade_fragments stores them per pixel.
+# points beside base and extra, unclamped; shade_fragments stores them per pixel. The
+# argument types are the same either way, so a render and lx.explain share one compiled
+# kernel per mode.
 
 
 @njit(cache=True)
 def _term_rows_for(terms, n):
     """Scratch term rows for n points, float64 (rows, n), where terms (.., rows) is the
-    output they go to; None when terms is None (a render)."""
-    if terms is None:
-        return None
+    output they go to: (0, n) in a render."""
     return np.empty((terms.shape[-1] if terms.ndim == 3 else terms.shape[0], n))
 
 
 @njit(cache=True)
 def _background_terms(terms, r, c):
     """A pixel that sees no surface: colour terms 0, each light's scalar factors NaN."""
-    if terms is None:
+    if not wants_terms(terms):
         return
     out = terms[r, c]
     out[:TERM_LIGHTS] = 0.0
@@ -227,19 +229,26 @@ def _background_terms(terms, r, c):
 @njit(cache=True)
 def _store_terms(terms, block, k, r, c, texel):
     """Pixel (r, c)'s terms from row k of block (float64 (rows, n)), the texel
-    multiplying ka Ia and the diffuse terms as it multiplies base (modulate)."""
-    if terms is None:
+    multiplying ka Ia and the diffuse terms as it multiplies base (modulate), and the
+    sums over lights of the diffuse and specular terms as stored."""
+    if not wants_terms(terms):
         return
     out = terms[r, c]
-    for t in range(TERM_LIGHTS):
-        out[t] = block[t, k]
     for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
-        for t in range(row, row + LIGHT_TERMS):
+        for t in range(row + LT_ATTENUATION, row + LIGHT_TERMS):
             out[t] = block[t, k]
-        for ch in range(3):
-            out[row + LT_DIFFUSE + ch] = texel[ch] * block[row + LT_DIFFUSE + ch, k]
     for ch in range(3):
-        out[TERM_AMBIENT + ch] = texel[ch] * block[TERM_AMBIENT + ch, k]
+        t = texel[ch]
+        out[TERM_AMBIENT + ch] = t * block[TERM_AMBIENT + ch, k]
+        out[TERM_EMISSION + ch] = block[TERM_EMISSION + ch, k]
+        diffuse = specular = 0.0
+        for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
+            d = t * block[row + LT_DIFFUSE + ch, k]
+            s = block[row + LT_SPECULAR + ch, k]
+            out[row + LT_DIFFUSE + ch], out[row + LT_SPECULAR + ch] = d, s
+            diffuse += d
+            specular += s
+        out[TERM_DIFFUSE + ch], out[TERM_SPECULAR + ch] = diffuse, specular
 
 
 @njit(cache=True)
@@ -261,7 +270,7 @@ def store_lit(P, N, V, material, materials, lights, ambient, specular_model, sha
     and view vector V, float64 (3, m) each, and material int32 (m,), clamped as
     _store_parts does — the per-face (flat) or per-vertex (Gouraud) colours; each light
     weighted by its shadow maps' visibility at the point (shadows: None for none); terms:
-    None, or the unclamped terms float64 (rows, m) (illuminate_batch)."""
+    the unclamped terms float64 (rows, m) (illuminate_batch; no rows: none)."""
     m = P.shape[1]
     base, extra = np.empty((3, m)), np.empty((3, m))
     illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
@@ -280,7 +289,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
     of a face. The model is evaluated once per run of fragments on one face, not once
     per visible face found beforehand: on the dragon nearly every pixel is a face of its
     own, and listing the visible faces cost more than lighting them where they are.
-    terms: None, or float64 (rows, n): each fragment's face's unclamped terms."""
+    terms: float64 (rows, n): each fragment's face's unclamped terms (no rows: none)."""
     n = frag_face.shape[0]
     run = np.empty(n, np.int32)  # the run each fragment belongs to
     runs = 0
@@ -313,7 +322,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
     for k in range(n):
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
-    if terms is not None:
+    if wants_terms(terms):
         for k in range(n):
             terms[:, k] = run_terms[:, run[k]]
 
@@ -342,7 +351,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     vertex's colours, written and read by vertex, waited on memory at every row: on the
     dragon the writes alone were a fifth of the step.)
 
-    terms: None, or float64 (rows, n): each term lit unclamped at the vertices and
+    terms: float64 (rows, n) (no rows: none): each term lit unclamped at the vertices and
     interpolated as the colours are (so their sum differs from the colour where a vertex
     colour was clamped, SPEC §4)."""
     n = frag_face.shape[0]
@@ -383,7 +392,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
         for ch in range(3):
             base[ch, k] = b0 * lit[i, ch] + b1 * lit[j, ch] + b2 * lit[l, ch]
             extra[ch, k] = b0 * lit[i, 3 + ch] + b1 * lit[j, 3 + ch] + b2 * lit[l, 3 + ch]
-    if terms is not None:
+    if wants_terms(terms):
         for k in range(n):
             i, j, l = slot[0, k], slot[1, k], slot[2, k]
             b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
@@ -430,9 +439,9 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     barycentrics; base and extra of eq. (26) for all of them at once (Phong:
     illuminate_batch, whose loops are SIMD); then texture, clamp and store.
 
-    terms: None (a render), or float32 (H, W, term_rows(n_lights)) for lx.explain: every
-    term apart, unclamped, from the same steps (see _term_rows_for); 0 and NaN on pixels
-    that see no surface.
+    terms: illumination.NO_TERMS (a render), or float32 (H, W, term_rows(n_lights)) for
+    lx.explain (one sample): every term apart, unclamped, from the same steps (see
+    _term_rows_for); 0 and NaN on pixels that see no surface.
     """
     faces, vertices, clip, face_material = mesh
     materials, lights, ambient, camera, specular_model, shadows = lighting

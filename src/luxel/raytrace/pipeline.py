@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 from ..geometry.primitives import plane_frame
-from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY
+from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
 from .bvh import build_bvh
 from .shapes import SHAPE_SIZE, pack_box, pack_plane
 from .trace import render_rows
@@ -174,7 +174,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
         render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
                     geometry, draw.materials, draw.lights, draw.ambient, background,
                     (texels, table, n_levels, has_alpha), options, color, depth, face_id,
-                    numba.get_num_threads(), terms)
+                    numba.get_num_threads(), NO_TERMS if terms is None else terms)
         if progress is not None:
             progress(bands[k + 1], height)
     hit = face_id >= 0

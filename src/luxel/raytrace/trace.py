@@ -27,9 +27,10 @@ from numba import njit, prange
 from ..shading.illumination import (LIGHT_POSITION, LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE,
                                     LT_N_DOT_L, LT_R_DOT_V, LT_SPECULAR, LT_VISIBLE, MAT_FILTER,
                                     MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE, MAT_TRANSPARENCY,
-                                    MAT_UV, MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT, TERM_EMISSION,
-                                    TERM_LIGHTS, direct_light, illuminate_parts, incidence,
-                                    light_factors, material_uv, modulate, term_rows)
+                                    MAT_UV, MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT, TERM_DIFFUSE,
+                                    TERM_EMISSION, TERM_LIGHTS, TERM_SPECULAR, direct_light,
+                                    illuminate_parts, incidence, light_factors, material_uv,
+                                    modulate, term_rows, wants_terms)
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, reflect, refract, sub
 from .borrow import borrow
@@ -361,8 +362,9 @@ def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
 
 
 # --- lx.explain: the first hit's terms and the colour by path, out of trace itself --------
-# Each helper takes ``terms``: None in a render (Numba prunes the branch before typing, so a
-# render compiles to the code it had), or float32 (H, W, path_rows(n_lights)).
+# Each helper takes ``terms``: float32 (H, W, path_rows(n_lights)), or in a render
+# illumination.NO_TERMS, of the same type (so a render and lx.explain run one compiled
+# kernel), for which trace does not call them.
 
 def path_rows(n_lights):
     """Term rows of a traced pixel: eq. (26)'s terms (illumination.term_rows), then the
@@ -374,8 +376,6 @@ def path_rows(n_lights):
 def _clear_terms(terms, pixel, n_lights):
     """Before a pixel's primary ray: what a pixel that sees no surface shows (colour terms
     and paths 0, a light's scalar factors NaN)."""
-    if terms is None:
-        return
     r, c = pixel
     for t in range(terms.shape[2]):
         terms[r, c, t] = 0.0
@@ -388,7 +388,7 @@ def _clear_terms(terms, pixel, n_lights):
 @njit(cache=True)
 def _branch(terms, stack, sp):
     """The path (PATH_*) the ray at stack[sp] belongs to; 0 in a render."""
-    if terms is None:
+    if not wants_terms(terms):
         return 0
     return int(stack[sp, BRANCH])
 
@@ -397,7 +397,7 @@ def _branch(terms, stack, sp):
 def _tag(terms, stack, sp, depth, parent, path):
     """The ray just pushed at stack[sp] belongs to ``path`` when pushed by the first hit
     (depth 0), else to its parent's path."""
-    if terms is None:
+    if not wants_terms(terms):
         return
     stack[sp, BRANCH] = path if depth == 0 else parent
 
@@ -405,7 +405,7 @@ def _tag(terms, stack, sp, depth, parent, path):
 @njit(cache=True)
 def _add_path(terms, pixel, path, w, colour):
     """What trace adds to the pixel's colour (w · colour), added to its path too."""
-    if terms is None:
+    if not wants_terms(terms):
         return
     first = terms.shape[2] - 9 + 3 * path  # the paths are the last rows (path_rows)
     for ch in range(3):
@@ -417,12 +417,12 @@ def _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_
                      visibility, texel):
     """eq. (26)'s terms at the first hit, from the functions illuminate_parts sums: its
     ambient and emission (illuminate_parts with no lights), each light's direct_light times
-    its visibility (shadow transmission), light_factors; the texel multiplies ka Ia and kd."""
-    if terms is None:
-        return
+    its visibility (shadow transmission), light_factors; the texel multiplies ka Ia and kd;
+    and the sums over lights of the diffuse and specular terms as stored."""
     r, c = pixel
     base, extra = illuminate_parts(P, n, V, material, lights[:0], ambient, specular_model,
                                    visibility)
+    sums = np.zeros(6)
     for ch in range(3):
         terms[r, c, TERM_AMBIENT + ch] = texel[ch] * base[ch]
         terms[r, c, TERM_EMISSION + ch] = extra[ch]
@@ -431,13 +431,18 @@ def _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_
         diffuse, specular = direct_light(P, n, V, material, lights[li], specular_model)
         for ch in range(3):
             s = visibility[li, ch]
-            terms[r, c, row + LT_DIFFUSE + ch] = texel[ch] * (s * diffuse[ch])
-            terms[r, c, row + LT_SPECULAR + ch] = s * specular[ch]
+            d, e = texel[ch] * (s * diffuse[ch]), s * specular[ch]
+            terms[r, c, row + LT_DIFFUSE + ch] = d
+            terms[r, c, row + LT_SPECULAR + ch] = e
             terms[r, c, row + LT_VISIBLE + ch] = s
+            sums[ch] += d
+            sums[3 + ch] += e
         f, ndotl, base_n = light_factors(P, n, V, lights[li], specular_model)
         terms[r, c, row + LT_ATTENUATION] = f
         terms[r, c, row + LT_N_DOT_L] = ndotl
         terms[r, c, row + LT_R_DOT_V] = base_n
+    for ch in range(3):
+        terms[r, c, TERM_DIFFUSE + ch], terms[r, c, TERM_SPECULAR + ch] = sums[ch], sums[3 + ch]
 
 
 @njit(cache=True, inline="always")  # one call site (trace_row); a call copied ~230 words
@@ -452,9 +457,10 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
     STACK_FIELDS), visibility float64 (n_lights, 3) and
     scratch (the BVH stacks) are scratch space.
 
-    terms: None (a render), or float32 (H, W, path_rows(n_lights)) that gets pixel
-    (row, column)'s terms of eq. (26) at the first hit and its colour by path (lx.explain).
+    terms: float32 (H, W, path_rows(n_lights)) that gets pixel (row, column)'s terms of
+    eq. (26) at the first hit and its colour by path (lx.explain), or NO_TERMS (a render).
     """
+    explaining = wants_terms(terms)
     max_depth, specular_model, shadows, fresnel, spread, width0, see_through, \
         opaque_triangles = options
     texels, table, n_levels, _ = textures
@@ -480,7 +486,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
             r += w[0] * background[0]
             g += w[1] * background[1]
             b += w[2] * background[2]
-            if depth > 0:  # (a primary ray's background is no path of a surface)
+            if depth > 0 and explaining:  # (a primary ray's background is no path of a surface)
                 _add_path(terms, pixel, path, w, background)
             continue
         P, magnitude = hit_point(o, d, t, kind, index, b1, b2, geometry)
@@ -522,8 +528,9 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
         r += w[0] * local[0]
         g += w[1] * local[1]
         b += w[2] * local[2]
-        _add_path(terms, pixel, path, w, local)
-        if depth == 0:
+        if explaining:
+            _add_path(terms, pixel, path, w, local)
+        if depth == 0 and explaining:
             _first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_model,
                              visibility, texel)
         if depth >= max_depth or sp + 2 > stack.shape[0]:
@@ -600,7 +607,7 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
     face_id int32 (H, W). n_threads: numba's thread count, passed in (calling
     numba.get_num_threads here would keep this function out of the on-disk cache).
-    terms: None, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1)."""
+    terms: NO_TERMS, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1)."""
     # One task per thread, each tracing every n_threads-th row: neighbouring rows cost
     # about the same, so the threads finish together (a contiguous split of the band can
     # give one thread all the rows through a glass sphere and the other plain floor).
@@ -628,6 +635,7 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
     camera, view_projection, geometry, materials, lights, ambient, background, textures = \
         borrow(scene)
     stack, visibility, nodes, entries = borrow(work)
+    terms = borrow(terms)
     scratch = (nodes, entries)
     j = height - 1 - row  # window y from the bottom
     n = samples * samples
@@ -651,7 +659,8 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
                     fx = (sx + _jitter(i, j, 2 * k)) / samples
                     fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
             o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
-            _clear_terms(terms, (row, i), lights.shape[0])
+            if wants_terms(terms):
+                _clear_terms(terms, (row, i), lights.shape[0])
             c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
                               background, textures, ray_options, stack, visibility, scratch,
                               terms, (row, i))

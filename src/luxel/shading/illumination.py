@@ -52,22 +52,41 @@ SPECULAR_BLINN = 1
 
 # The terms of eq. (26) one by one (SPEC §3 "Terms, one by one"; lx.explain), as rows of
 # a float array per point: what the renderers' own kernels write beside the colour when
-# they are handed such an array (and compile out when they are handed None).
+# they are handed such an array, and skip when it is empty (NO_TERMS, as a render hands
+# them: the same argument types, so one compiled kernel serves both).
 TERM_AMBIENT = 0        # ka Ia (3)
 TERM_EMISSION = 3       # ke (3)
-TERM_LIGHTS = 6         # then LIGHT_TERMS rows for each light, in the scene's order:
+TERM_DIFFUSE = 6        # Σ lights' diffuse terms (3), as stored (after the texel)
+TERM_SPECULAR = 9       # Σ lights' specular terms (3)
+TERM_LIGHTS = 12        # then LIGHT_TERMS rows for each light, in the scene's order:
 LT_DIFFUSE = 0          #   Ip kd (N·L) f · s (3), f = attenuation × spot factor
 LT_SPECULAR = 3         #   Ip ks (R·V)^n f · s (3), zero where N·L <= 0
 LT_ATTENUATION = 6      #   f (1)
 LT_N_DOT_L = 7          #   max(N·L, 0), cos θ of eq. (21) (1)
 LT_R_DOT_V = 8          #   what n raises: max(R·V, 0), or N·H (Blinn); 0 where f·(N·L) is 0 (1)
-LT_VISIBLE = 9          #   s, the light's visibility per channel (shadow rays; 1 unshadowed) (3)
+LT_VISIBLE = 9          #   s, the light's visibility per channel (shadow rays or maps; 1 unshadowed) (3)
 LIGHT_TERMS = 12
 
 
 def term_rows(n_lights):
     """How many term rows a point has with n_lights lights (TERM_*, LT_*)."""
     return TERM_LIGHTS + LIGHT_TERMS * n_lights
+
+
+#: What a render hands the kernels for ``terms``: float32 (0, 0, 0), the type of lx.explain's
+#: (H, W, rows) array, so a render and an explain run one compiled kernel (Numba compiles a
+#: kernel once per argument type: a None here cost a second compile of every shading kernel
+#: and of the ray tracer, 25-75 s each with a cold cache). Writable, as explain's array is
+#: (Numba types a read-only array apart); with no element, nothing can be written to it.
+NO_TERMS = np.empty((0, 0, 0), np.float32)
+
+
+@njit(cache=True, inline="always")
+def wants_terms(terms):
+    """Whether the kernel is explaining: terms float (H, W, rows) or a point batch's
+    float64 (rows, n) has elements (NO_TERMS and its (0, n) batches have none; a batch
+    of no points has nothing to explain either)."""
+    return terms.size != 0
 
 
 @njit(cache=True)
@@ -327,7 +346,7 @@ def material_runs(material):
 
 @njit(cache=True, error_model="numpy")
 def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
-                     terms=None, visibility=None):
+                     terms, visibility=None):
     """illuminate_parts at n points at once.
 
     P, N, V: float64 (3, n) (N, V unit); material: int (n,) rows of materials (M,
@@ -337,9 +356,11 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
     (the rasterizer's shadow maps), which scales that light's diffuse and specular terms
     as a shadow ray's transmission does in illuminate_parts.
 
-    terms: None (a render: compiled out), or float64 (term_rows(n_lights), n) that gets
-    each term apart (TERM_*, LT_*): the same products _add_light adds into base and
-    extra, added into zeroed rows, so base is exactly ambient + Σ diffuse in this order.
+    terms: float64 (0, n) (a render: skipped), or float64 (term_rows(n_lights), n) that gets
+    each term apart (TERM_*, LT_*; the sums over lights are left to the caller): the same
+    products _add_light adds into base and extra, added into zeroed rows, so base is
+    exactly ambient + Σ diffuse in this order; a light's visibility rows get its
+    visibility (1 without shadows).
 
     The material's terms are applied run by run of points with one material (a batch of
     fragments is usually one run), on slices of the rows: its constants are then scalars
@@ -355,7 +376,8 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
         for c in range(3):
             base[c][a:b] = mat[MAT_KA + c] * ambient[c]
             extra[c][a:b] = mat[MAT_EMISSION + c]
-    if terms is not None:
+    explaining = wants_terms(terms)
+    if explaining:
         for c in range(3):
             terms[TERM_AMBIENT + c][:] = base[c]
             terms[TERM_EMISSION + c][:] = extra[c]
@@ -363,12 +385,15 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
         light = lights[k]
         _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor)
         row = TERM_LIGHTS + LIGHT_TERMS * k
-        if terms is not None:
+        if explaining:
             _light_factor_rows(light, P, N, V, specular_model, terms, row)
         if visibility is not None:  # (None: pruned when Numba compiles, so no cost)
             for i in range(n):
                 diffuse[i] *= visibility[k, i]
                 specular_factor[i] *= visibility[k, i]
+            if explaining:
+                for c in range(3):
+                    terms[row + LT_VISIBLE + c][:] = visibility[k]
         for r in range(runs.shape[0] - 1):
             a, b = runs[r], runs[r + 1]
             mat = materials[material[a]]
@@ -378,7 +403,7 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
                 ip_ks = light[LIGHT_INTENSITY + c] * mat[MAT_KS + c]
                 _add_light(base[c][a:b], extra[c][a:b], diffuse[a:b], specular_factor[a:b],
                            highlight[a:b], ip_kd, ip_ks)
-                if terms is not None:  # this light's own share, into its zeroed rows
+                if explaining:  # this light's own share, into its zeroed rows
                     _add_light(terms[row + LT_DIFFUSE + c][a:b], terms[row + LT_SPECULAR + c][a:b],
                                diffuse[a:b], specular_factor[a:b], highlight[a:b], ip_kd, ip_ks)
 
