@@ -22,12 +22,12 @@ import numpy as np
 import pytest
 
 import luxel as lx
+from helpers.data import DATA
 from luxel.raytrace import bvh as B
 from luxel.raytrace.intersect import (inverse_direction, ray_box, ray_box_interval,
                                       ray_sphere, ray_triangle)
 
 REPO = Path(__file__).resolve().parents[1]
-DATA = REPO.parent / "shared" / "data"
 BUNNY = DATA / "bunny" / "bun_zipper_res2.ply"
 DRAGON = DATA / "dragon" / "dragon_vrip.ply"
 INF = math.inf

@@ -21,6 +21,7 @@ import yaml
 from click.testing import CliRunner
 
 import luxel as lx
+from helpers.data import DATA
 from luxel import cli
 from luxel.shading import illumination as il
 
@@ -35,9 +36,7 @@ def test_there_are_examples():
             "texture_filters", "glass_sphere", "mirror_sphere", "bunny_shadows"} <= names
 
 
-# ../shared/data: beside the repository (or beside a folder above it, as for a worktree).
-SHARED = next((p / "shared" / "data" for p in ROOT.parents
-               if (p / "shared" / "data" / "README.md").is_file()), ROOT.parent / "shared" / "data")
+SHARED = DATA            # ../shared/data
 BIG = 1_000_000          # bytes: a file this large is read from ../shared/data, not shipped
 
 

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 import luxel as lx
+from helpers.model import light_factors, light_tuple
 
 W, H = 40, 30
 HALF_H = 2.0  # the orthographic view is 4 units tall
@@ -49,32 +50,12 @@ KD, KS, SHININESS, KA, IA = np.array([0.6, 0.5, 0.4]), np.array([0.3, 0.3, 0.3])
 
 
 def expected(light, blinn):
-    """(attenuation × spot, max(N·L, 0), the specular base) at every pixel, by hand."""
+    """(attenuation × spot, max(N·L, 0), the specular base) at every pixel, by the tests'
+    own model of SPEC §3 (helpers.model)."""
     P = pixel_points()
-    N = np.array([0.0, 1.0, 0.0])
-    V = N  # orthographic, looking down −y
-    if isinstance(light, lx.DirectionalLight):
-        L = np.broadcast_to(-light.direction, P.shape)
-        f = np.ones(P.shape[:2])
-    else:
-        t = light.position - P
-        d = np.linalg.norm(t, axis=2)
-        L = t / d[..., None]
-        kc, kl, kq = light.attenuation
-        f = 1.0 / (kc + kl * d + kq * d * d)
-        if isinstance(light, lx.SpotLight):
-            cos_off = -(L @ light.direction)
-            f = np.where(cos_off >= math.cos(light.cutoff), f * cos_off ** light.exponent, 0.0)
-    ndotl = np.maximum(L @ N, 0.0)
-    if blinn:
-        Hv = L + V
-        base = (Hv @ N) / np.linalg.norm(Hv, axis=2)
-    else:
-        R = 2.0 * (L @ N)[..., None] * N - L  # eq. (29)
-        base = R @ V
-    lit = (ndotl > 0) & (f != 0)
-    base = np.where(lit & (base > 0), base, 0.0)
-    return f, ndotl, base
+    N = np.array([0.0, 1.0, 0.0])                  # V = N: orthographic, looking down −y
+    f, ndotl, base = light_factors(P, N, N, light_tuple(light), "blinn" if blinn else "phong")
+    return f, np.maximum(ndotl, 0.0), np.where((ndotl > 0) & (f != 0), base, 0.0)
 
 
 def plane_scene(light, texture=None):

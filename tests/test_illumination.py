@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import luxel as lx
+from helpers.model import eq26, light_tuple
 from luxel.raster import clip as clipping
 from luxel.raster.shade import face_adjugate, perspective_barycentrics
 from luxel.shading import illumination as il
@@ -53,44 +54,14 @@ def scalar_parts(P, N, V, rows, materials, lights, ambient, model):
 
 
 def numpy_model(P, N, V, rows, materials, lights, ambient, model):
-    """eq. (26) written again in NumPy, term by term, from SPEC §3 (no luxel code)."""
+    """(base, extra) of eq. (26) by the tests' own NumPy model of SPEC §3 (helpers.model, no
+    luxel code), at points (3, n) with the packed materials ``materials[rows]`` and the
+    luxel ``lights``."""
     m = materials[rows]
-    ka, kd, ks = m[:, 0:3].T, m[:, 3:6].T, m[:, 6:9].T
-    ke, n = m[:, 9:12].T, m[:, 12]
-    base = ka * ambient[:, None]
-    extra = ke.copy()
-    for light in lights:
-        kind = int(light[0])
-        if kind == il.DIRECTIONAL:
-            L = np.broadcast_to(-light[4:7, None], P.shape)
-            factor = np.ones(P.shape[1])
-        else:
-            to_light = light[1:4, None] - P
-            d = np.linalg.norm(to_light, axis=0)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                L = np.where(d > 0, to_light / d, 0.0)
-                kc, kl, kq = light[10:13]
-                factor = np.where(d > 0, 1.0 / (kc + kl * d + kq * d * d), 0.0)
-            if kind == il.SPOT:
-                cos_off = -(L * light[4:7, None]).sum(0)
-                with np.errstate(invalid="ignore"):
-                    spot = np.where(cos_off >= light[13], np.abs(cos_off) ** light[14], 0.0)
-                factor = factor * spot
-        ndotl = (N * L).sum(0)
-        lit = (ndotl > 0) & (factor != 0)
-        if model == il.SPECULAR_BLINN:
-            H = L + V
-            H = H / np.linalg.norm(H, axis=0)
-            s = (N * H).sum(0)
-        else:
-            R = 2 * ndotl * N - L  # eq. (29)
-            s = (R * V).sum(0)
-        with np.errstate(invalid="ignore"):
-            spec = np.where(lit & (s > 0), np.abs(s) ** n, 0.0)
-        ip = light[7:10, None]
-        base = base + np.where(lit, ip * kd * factor * ndotl, 0.0)
-        extra = extra + ip * ks * factor * spec
-    return base, extra
+    mat = {"ka": m[:, 0:3], "kd": m[:, 3:6], "ks": m[:, 6:9], "ke": m[:, 9:12], "n": m[:, 12]}
+    base, extra = eq26(P.T, N.T, V.T, mat, [light_tuple(light) for light in lights], ambient,
+                       "blinn" if model == il.SPECULAR_BLINN else "phong", parts=True)
+    return base.T, extra.T
 
 
 @pytest.mark.parametrize("model", [il.SPECULAR_PHONG, il.SPECULAR_BLINN], ids=["phong", "blinn"])
@@ -110,7 +81,8 @@ def test_batch_matches_scalar_bit_for_bit_and_numpy(light_names, model, runs):
     il.illuminate_batch(P, N, V, rows, materials, lights, ambient, model, base, extra)
     b_ref, e_ref = scalar_parts(P, N, V, rows, materials, lights, ambient, model)
     assert np.array_equal(base, b_ref) and np.array_equal(extra, e_ref)
-    b_np, e_np = numpy_model(P, N, V, rows, materials, lights, ambient, model)
+    b_np, e_np = numpy_model(P, N, V, rows, materials, [LIGHTS[name] for name in light_names],
+                             ambient, model)
     np.testing.assert_allclose(base, b_np, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(extra, e_np, rtol=1e-10, atol=1e-12)
     assert (base > ambient.min() * 0.2).any() and (extra > 0.01).any()  # lights do reach

@@ -23,23 +23,9 @@ from luxel.geometry import io as mesh_io
 from luxel.geometry import primitives
 
 import trimesh  # a hard dependency (pyproject): fail loudly if missing
+from helpers.data import DATA, needs_data
 
 
-def _find_data() -> Path | None:
-    """shared/data: beside the repository (…/main/tests/test_io.py -> …/shared/data)."""
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        candidate = parent / "shared" / "data"
-        if (candidate / "README.md").is_file():
-            return candidate
-    return None
-
-
-DATA = _find_data()
-needs_data = pytest.mark.skipif(
-    DATA is None, reason="../shared/data (the models that do not ship in luxel.data: the "
-    "dragon, Suzanne, the cube) not found beside the repository"
-)
 
 
 # ------------------------------------------------------------------ helpers

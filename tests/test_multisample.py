@@ -7,15 +7,14 @@ single-sampled pipeline, and against Mesa's own 4x MSAA (llvmpipe through modern
 a multisampled framebuffer resolved by glBlitFramebuffer).
 """
 
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import luxel as lx
+from helpers.data import DATA
 from luxel import transforms as T
 
-DATA = Path(__file__).resolve().parents[2] / "shared" / "data"
 
 # Offsets from the pixel's bottom-left corner, window y up, in 1/16 pixel: the D3D standard
 # tables (x, y) read as 8 + x, 8 + y; SPEC §1 gives 4x as measured in Mesa.

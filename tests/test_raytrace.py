@@ -16,15 +16,15 @@ Two camera set-ups recur:
 """
 
 import math
-import os
-import subprocess
-import sys
 import textwrap
 
 import numpy as np
 import pytest
 
 import luxel as lx
+from helpers.cameras import pixel_centres
+from helpers.nojit import with_and_without_jit
+from helpers.model import dot as _dot, eq26, lx_light, lx_material, point, unit as _unit  # noqa: F401
 from luxel.shading.vec import reflect, refract
 
 TOL = 1e-5
@@ -32,81 +32,6 @@ RT = dict(renderer="raytrace")
 
 
 # ============================================================== reference maths
-
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _dot(a, b):
-    return np.sum(np.asarray(a) * np.asarray(b), axis=-1)
-
-
-def eq26(P, N, V, mat, lights, Ia, model="phong", visibility=None):
-    """SPEC §3 eq. (26) per colour channel, vectorised over leading axes.
-
-    mat: dict ka, kd, ks, n, (ke); lights: list of ("point", position, Ip, (kc, kl, kq)) or
-    ("dir", direction_travelled, Ip). visibility: None, or one array per light, (..., 3)
-    or scalar, multiplying that light's terms (the ray tracer's shadow transmission).
-    I = ke + ka Ia + sum s Ip [kd (N.L) + ks (R.V)^n] att, nothing when N.L <= 0.
-    """
-    P = np.asarray(P, float)
-    N = _unit(np.broadcast_to(N, P.shape))
-    V = _unit(np.broadcast_to(V, P.shape))
-    shape = P.shape[:-1]
-    ka = np.asarray(mat.get("ka", mat["kd"]), float)
-    kd = np.asarray(mat["kd"], float)
-    ks = np.asarray(mat.get("ks", 0.0), float) * np.ones(3)
-    ke = np.asarray(mat.get("ke", 0.0), float) * np.ones(3)
-    n = float(mat.get("n", 32.0))
-    I = np.broadcast_to(ke + ka * np.asarray(Ia, float), shape + (3,)).copy()
-    for k, light in enumerate(lights):
-        if light[0] == "dir":
-            L = np.broadcast_to(-_unit(light[1]), P.shape)
-            att = np.ones(shape)
-        else:
-            to_light = np.asarray(light[1], float) - P
-            d = np.linalg.norm(to_light, axis=-1)
-            L = to_light / d[..., None]
-            kc, kl, kq = light[3]
-            att = 1.0 / (kc + kl * d + kq * d * d)
-        Ip = np.asarray(light[2], float) * np.ones(3)
-        ndl = _dot(N, L)
-        if model == "phong":
-            R = 2.0 * N * ndl[..., None] - L
-            s = np.maximum(_dot(R, V), 0.0) ** n
-        else:
-            H = _unit(L + V)
-            s = np.maximum(_dot(N, H), 0.0) ** n
-        term = Ip * (kd * np.maximum(ndl, 0.0)[..., None] + ks * s[..., None]) * att[..., None]
-        if visibility is not None:
-            term = term * visibility[k]
-        I += np.where((ndl > 0)[..., None], term, 0.0)
-    return I
-
-
-def point(position, Ip=1.0, d0=1.0):
-    """The notes' point light: 1/(d + d0) is kc = d0, kl = 1, kq = 0."""
-    return ("point", position, Ip, (d0, 1.0, 0.0))
-
-
-def lx_light(light):
-    if light[0] == "dir":
-        return lx.DirectionalLight(direction=light[1], intensity=light[2])
-    return lx.PointLight(position=light[1], intensity=light[2], attenuation=light[3])
-
-
-def lx_material(mat, **kw):
-    return lx.Material(ambient=mat.get("ka"), diffuse=mat["kd"], specular=mat.get("ks", 0.0),
-                       shininess=mat.get("n", 32.0), emission=mat.get("ke", 0.0), **kw)
-
-
-def pixel_centres(W, H):
-    """Window (x, y) of every pixel centre (y up), (H, W) arrays, row 0 at the top."""
-    x = np.arange(W) + 0.5
-    y = H - (np.arange(H) + 0.5)
-    return np.meshgrid(x, y)
-
 
 def _basis(eye, target, up):
     f = _unit(np.asarray(target, float) - np.asarray(eye, float))
@@ -1144,17 +1069,7 @@ def test_two_renders_are_identical():
 
 
 def test_pure_python_tracer_matches_jit(tmp_path):
-    script = tmp_path / "rt_jit_check.py"
-    script.write_text(JIT_SCRIPT)
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    out = tmp_path / "nojit.npy"
-    subprocess.run([sys.executable, str(script), str(out)], check=True, env=env, timeout=600,
-                   cwd=str(tmp_path))
-    namespace = {}
-    exec(compile(JIT_SCRIPT, "rt_jit_check", "exec"), namespace)
-    jit_out = tmp_path / "jit.npy"
-    namespace["run"](str(jit_out))
-    a, b = np.load(out), np.load(jit_out)
+    a, b = with_and_without_jit(JIT_SCRIPT, tmp_path, "rt_jit_check")
     assert a.shape == b.shape == (13, 12, 16, 3)
     assert (a[2] == -2).any() and (a[8] >= 0).any()          # analytic spheres, then triangles
     np.testing.assert_allclose(a, b, atol=1e-5, rtol=0)

@@ -19,8 +19,8 @@ import numpy as np
 import pytest
 
 import luxel as lx
-from test_raytrace import _dot, _unit, camera_rays, eq26, interior, segment_meets_sphere, \
-    sphere_hit
+from helpers.model import dot as _dot, eq26, unit as _unit
+from test_raytrace import camera_rays, interior, segment_meets_sphere, sphere_hit
 
 W, H = 160, 120
 FLOOR = {"ka": (0.2, 0.25, 0.2), "kd": (0.6, 0.7, 0.5), "ks": 0.0}

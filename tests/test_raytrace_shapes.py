@@ -15,7 +15,8 @@ import pytest
 import luxel as lx
 from luxel import transforms as T
 from luxel.geometry.primitives import plane_frame
-from test_raytrace import _unit, camera_rays, eq26, interior
+from helpers.model import eq26, unit as _unit
+from test_raytrace import camera_rays, interior
 
 W, H = 96, 72
 CAMERA = dict(eye=(0.5, 2.0, 6.0), target=(0.0, 0.0, -2.0), up=(0, 1, 0), fovy=math.radians(50))

@@ -15,110 +15,22 @@ Two camera set-ups recur:
 """
 
 import math
-import os
-import subprocess
-import sys
 import textwrap
 
 import numpy as np
 import pytest
 
 import luxel as lx
+from helpers.cameras import pixel_camera, pixel_centres
+from helpers.nojit import with_and_without_jit
+from helpers.model import dot as _dot, eq26, lx_material, point, unit as _unit  # noqa: F401
 
 TOL = 1e-5
 
 
 # ============================================================== reference maths
 
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _dot(a, b):
-    return np.sum(a * b, axis=-1)
-
-
-def eq26(P, N, V, mat, lights, Ia, model="phong"):
-    """SPEC §3 eq. (26) per colour channel, vectorised over leading axes.
-
-    mat: dict ka, kd, ks, n, (ke); lights: list of tuples
-      ("point", position, Ip, (kc, kl, kq))
-      ("dir", direction_travelled, Ip)
-      ("spot", position, spot_direction, Ip, cutoff_radians, exponent, (kc, kl, kq))
-    I = ke + ka Ia + sum Ip [kd (N.L) + ks (R.V)^n] att, nothing when N.L <= 0.
-    """
-    P = np.asarray(P, float)
-    N = _unit(N)
-    V = _unit(V)
-    shape = P.shape[:-1]
-    ka = np.asarray(mat.get("ka", mat["kd"]), float)
-    kd = np.asarray(mat["kd"], float)
-    ks = np.asarray(mat.get("ks", 0.0), float) * np.ones(3)
-    ke = np.asarray(mat.get("ke", 0.0), float) * np.ones(3)
-    n = float(mat.get("n", 32.0))
-    I = np.broadcast_to(ke + ka * np.asarray(Ia, float), shape + (3,)).copy()
-    for light in lights:
-        kind = light[0]
-        if kind == "dir":
-            L = np.broadcast_to(-_unit(light[1]), P.shape)
-            Ip = np.asarray(light[2], float) * np.ones(3)
-            att = np.ones(shape)
-        else:
-            pos = np.asarray(light[1], float)
-            to_light = pos - P
-            d = np.linalg.norm(to_light, axis=-1)
-            L = to_light / d[..., None]
-            if kind == "point":
-                Ip = np.asarray(light[2], float) * np.ones(3)
-                kc, kl, kq = light[3]
-                att = 1.0 / (kc + kl * d + kq * d * d)
-            else:  # spot, as OpenGL: (cos phi)^e inside the cut-off cone, 0 outside
-                D = _unit(light[2])
-                Ip = np.asarray(light[3], float) * np.ones(3)
-                cutoff, expo = light[4], light[5]
-                kc, kl, kq = light[6]
-                cos_phi = _dot(-L, D)
-                spot = np.where(cos_phi >= math.cos(cutoff),
-                                np.maximum(cos_phi, 0.0) ** expo, 0.0)
-                att = spot / (kc + kl * d + kq * d * d)
-        ndl = _dot(N, L)
-        lit = ndl > 0
-        if model == "phong":
-            R = 2.0 * N * ndl[..., None] - L
-            s = np.maximum(_dot(R, V), 0.0) ** n
-        else:
-            H = _unit(L + V)
-            s = np.maximum(_dot(N, H), 0.0) ** n
-        term = Ip * (kd * np.maximum(ndl, 0.0)[..., None] + ks * s[..., None]) * att[..., None]
-        I += np.where(lit[..., None], term, 0.0)
-    return I
-
-
-def point(position, Ip=1.0, d0=1.0):
-    """The notes' point light: 1/(d + d0) is kc = d0, kl = 1, kq = 0."""
-    return ("point", position, Ip, (d0, 1.0, 0.0))
-
-
-def lx_material(mat):
-    return lx.Material(ambient=mat.get("ka"), diffuse=mat["kd"], specular=mat.get("ks", 0.0),
-                       shininess=mat.get("n", 32.0), emission=mat.get("ke", 0.0))
-
-
 # ============================================================== cameras, by hand
-
-def pixel_camera(W, H, z=10.0, near=0.5, far=100.0):
-    """Orthographic camera with window x, y == world x, y (see module docstring)."""
-    return lx.OrthographicCamera(eye=(W / 2, H / 2, z), target=(W / 2, H / 2, 0.0), up=(0, 1, 0),
-                                 height=float(H), near=near, far=far)
-
-
-def pixel_centres(W, H):
-    """World/window (x, y) of every pixel centre, (H, W) arrays, row 0 at the top."""
-    x = np.arange(W) + 0.5
-    y = H - (np.arange(H) + 0.5)
-    return np.meshgrid(x, y)
-
 
 def camera_rays(eye, target, up, fovy, W, H):
     """Ray through each pixel centre of a gluLookAt + gluPerspective camera.
@@ -1556,17 +1468,7 @@ JIT_SCRIPT = textwrap.dedent("""
 
 
 def test_pure_python_kernels_match_jit(tmp_path):
-    script = tmp_path / "jit_check.py"
-    script.write_text(JIT_SCRIPT)
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    out = tmp_path / "nojit.npy"
-    subprocess.run([sys.executable, str(script), str(out)], check=True, env=env, timeout=600,
-                   cwd=str(tmp_path))
-    namespace = {}
-    exec(compile(JIT_SCRIPT, "jit_check", "exec"), namespace)
-    jit_out = tmp_path / "jit.npy"
-    namespace["run"](str(jit_out))
-    a, b = np.load(out), np.load(jit_out)
+    a, b = with_and_without_jit(JIT_SCRIPT, tmp_path, "jit_check")
     assert a.shape == b.shape == (18, 24, 24, 3)
     assert (a[2::3] >= 0).any()               # something was drawn
     np.testing.assert_allclose(a, b, atol=1e-5, rtol=0)

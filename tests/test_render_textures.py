@@ -24,37 +24,17 @@ import pytest
 from PIL import Image
 
 import luxel as lx
+from helpers.cameras import pixel_camera, pixel_centres
+from helpers.model import dot as _dot, unit as _unit  # noqa: F401
 
 TOL = 1e-5
 
 
 # ============================================================== cameras and geometry
 
-def _unit(v):
-    v = np.asarray(v, dtype=np.float64)
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-
-def _dot(a, b):
-    return np.sum(a * b, axis=-1)
-
-
-def pixel_camera(W, H, z=10.0, near=0.5, far=100.0):
-    """Orthographic camera with window x, y == world x, y."""
-    return lx.OrthographicCamera(eye=(W / 2, H / 2, z), target=(W / 2, H / 2, 0.0), up=(0, 1, 0),
-                                 height=float(H), near=near, far=far)
-
-
 def ortho_depth(z, cam_z=10.0, near=0.5, far=100.0):
     """Window depth of world z seen by pixel_camera (glOrtho: linear in eye depth)."""
     return ((cam_z - z) - near) / (far - near)
-
-
-def pixel_centres(W, H):
-    """Window (x, y) of every pixel centre, (H, W) arrays, row 0 at the top."""
-    x = np.arange(W) + 0.5
-    y = H - (np.arange(H) + 0.5)
-    return np.meshgrid(x, y)
 
 
 def camera_basis(eye, target, up):

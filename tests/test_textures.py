@@ -11,14 +11,13 @@ from __future__ import annotations
 import io
 import math
 import os
-import subprocess
-import sys
 import textwrap
 
 import numpy as np
 import pytest
 from PIL import Image
 
+from helpers.nojit import with_and_without_jit
 from luxel.errors import LuxelError
 from luxel.shading import textures as T
 from luxel.shading.textures import (FILTER_BILINEAR, FILTER_NEAREST, FILTER_TRILINEAR, MAX_LEVELS,
@@ -553,19 +552,9 @@ SAMPLES_SCRIPT = textwrap.dedent("""
 
 
 def test_plain_python_matches_jit(tmp_path):
-    script = tmp_path / "samples.py"
-    script.write_text(SAMPLES_SCRIPT)
-    env = dict(os.environ, NUMBA_DISABLE_JIT="1")
-    nojit = tmp_path / "nojit.npy"
-    subprocess.run([sys.executable, str(script), str(nojit)], check=True, env=env, timeout=300,
-                   cwd=str(tmp_path))
+    a, b = with_and_without_jit(SAMPLES_SCRIPT, tmp_path, "samples", timeout=300)
     if os.environ.get("NUMBA_DISABLE_JIT", "0") == "0":
         assert hasattr(T.sample, "py_func")          # this process really runs the compiled kernels
-    namespace = {}
-    exec(compile(SAMPLES_SCRIPT, "samples", "exec"), namespace)
-    jit = tmp_path / "jit.npy"
-    namespace["run"](str(jit))
-    a, b = np.load(nojit), np.load(jit)
     assert a.shape == b.shape and a.shape[0] > 3000
     np.testing.assert_allclose(a, b, atol=1e-12, rtol=0)
 
