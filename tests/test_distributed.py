@@ -8,6 +8,7 @@ the shared cache: the module takes 20-40 s beyond that compile (the workers' sta
 mostly importing numpy, Numba and luxel; a 3 s connect timeout; a replaced worker).
 """
 
+import importlib
 import os
 import signal
 import time
@@ -16,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from click.testing import CliRunner
+from PIL import Image
 
 pytest.importorskip("distributed")
 
@@ -99,6 +101,32 @@ def test_animate_on_the_cluster_writes_the_local_frames(cluster, tmp_path):
     for k in range(40, 44):
         name = f"{k:04d}.png"
         assert (tmp_path / "dask" / name).read_bytes() == (tmp_path / "here" / name).read_bytes()
+
+
+def test_a_still_in_bands_on_the_cluster_is_the_local_render(cluster, tmp_path, monkeypatch):
+    """`luxel render --scheduler`: the frame's bands of rows rendered by the workers and
+    written in order into the PNG are the pixels of the local render."""
+    monkeypatch.setattr(importlib.import_module("luxel.render"), "BAND_BYTES", W * 16 * 24)
+    client, _ = cluster
+    client.wait_for_workers(2, timeout=60)          # the one a test before may have killed
+    args = ["--frame", "12", "--width", str(W), "--height", str(H), "--srgb"]
+    runner = CliRunner()
+    result = runner.invoke(cli.main, ["render", str(ORBIT), "-o", str(tmp_path / "dask.png"),
+                                      *args, "--scheduler", client.scheduler.address])
+    assert result.exit_code == 0, result.output
+    assert result.stderr.count("warm-up: worker") == 2
+    result = runner.invoke(cli.main, ["render", str(ORBIT), "-o", str(tmp_path / "here.png"),
+                                      *args])
+    assert result.exit_code == 0, result.output
+    with Image.open(tmp_path / "dask.png") as a, Image.open(tmp_path / "here.png") as b:
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b))
+    # three bands (16, 16 and 4 rows), in order, straight from the workers
+    data = dd.scatter_scene(client, lx.Scene.from_file(ORBIT).at(12))
+    bands = [(0, 16), (16, 32), (32, H)]
+    got = list(dd.render_bands(client, data, bands, srgb=True, ahead=1, **OPTIONS))
+    assert [len(b) for b in got] == [16, 16, 4]
+    with Image.open(tmp_path / "here.png") as b:
+        np.testing.assert_array_equal(np.concatenate(got), np.asarray(b))
 
 
 def test_an_unreachable_scheduler_is_one_line_within_seconds(tmp_path):

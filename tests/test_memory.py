@@ -132,7 +132,9 @@ def test_memory_error_in_the_cli_is_one_line(monkeypatch, tmp_path):
 @pytest.mark.skipif(not hasattr(__import__("os"), "fork"), reason="POSIX resource limits")
 def test_a_real_address_space_limit_refuses_before_rendering(tmp_path):
     """Under `ulimit -v` (RLIMIT_AS) of 4 GB, a 16384x16384 render is refused in one line
-    with exit 2, before any buffer is allocated or kernel compiled."""
+    with exit 2, before any buffer is allocated or kernel compiled. (A JPEG: it needs the
+    whole frame, 6.4 GB; a PNG that large is rendered in bands and fits, which
+    tests/test_bands.py shows under the same limit with LUXEL_LONG_TESTS=1.)"""
     import os
     import resource
     import subprocess
@@ -146,10 +148,10 @@ def test_a_real_address_space_limit_refuses_before_rendering(tmp_path):
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1] / "src")}
-    proc = subprocess.run([sys.executable, "-m", "luxel", "render", "s.yaml", "-o", "o.png",
+    proc = subprocess.run([sys.executable, "-m", "luxel", "render", "s.yaml", "-o", "o.jpg",
                            "--width", "16384", "--height", "16384"], cwd=tmp_path, env=env,
                           preexec_fn=limited, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "16384x16384" in lines[0] and "RLIMIT_AS" in lines[0], lines
-    assert not (tmp_path / "o.png").exists()
+    assert not (tmp_path / "o.jpg").exists()

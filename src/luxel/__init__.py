@@ -29,7 +29,7 @@ try:
     from .explain import Explanation, LightTerms, explain
     from .geometry import Mesh, primitives
     from .image import Frame
-    from .render import render
+    from .render import render, render_bands
     from .scene.camera import Camera, OrthographicCamera
     from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
     from .scene.materials import Material
@@ -57,5 +57,5 @@ __all__ = [
     "Animation", "Camera", "DirectionalLight", "DrawList", "Explanation", "Frame", "LIGHT_TYPES",
     "Light", "LightTerms", "LuxelError", "Material", "Mesh", "Node", "OrthographicCamera",
     "PointLight", "Scene", "SpotLight", "Texture", "Track", "data", "explain", "primitives",
-    "render", "show", "transforms",
+    "render", "render_bands", "show", "transforms",
 ]

@@ -361,14 +361,15 @@ def scene_at(scene, frame):
 
 
 def render_frame(scene, frame, camera=None, label="scene", srgb=False, **options):
-    """uint8 (H, W, 3) pixels of ``scene.at(frame)`` through its camera named ``camera``
-    (default: the first, or the automatic framing of a scene without one, as ``luxel
-    render`` picks it); ``options`` are ``lx.render``'s. ``luxel render --frame``,
-    ``luxel animate`` and its Dask workers all render frames through this function."""
+    """uint8 (H, W, 3) pixels of ``scene.at(frame)`` (frame None: ``scene`` itself)
+    through its camera named ``camera`` (default: the first, or the automatic framing of a
+    scene without one, as ``luxel render`` picks it); ``options`` are ``lx.render``'s (with
+    rows=(first, end): those rows only). ``luxel render --frame``, ``luxel animate`` and
+    the Dask workers all render frames (and bands of a still) through this function."""
     from .scene.framing import pick_camera
     from .render import render
 
-    at = scene.at(frame)
+    at = scene if frame is None else scene.at(frame)
     _, cam = pick_camera(at, label, camera)
     return render(at, cam, **options).to_uint8(srgb)
 

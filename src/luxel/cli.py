@@ -459,9 +459,9 @@ class _RayProgress:
     shown once a render has run for more than about a second; otherwise nothing. Called
     as progress(rows_done, rows) between row bands."""
 
-    def __init__(self, console, spinner, rays_per_row, delay=1.0):
+    def __init__(self, console, spinner, rays_per_row, unit="Mrays/s", delay=1.0):
         self.console, self.spinner, self.rays_per_row = console, spinner, rays_per_row
-        self.delay, self.bar, self.task = delay, None, None
+        self.unit, self.delay, self.bar, self.task = unit, delay, None, None
 
     def __enter__(self):
         self.start = time.perf_counter()
@@ -481,7 +481,7 @@ class _RayProgress:
             self.bar.start()
             self.task = self.bar.add_task("trace", total=total, rate="")
         rate = done * self.rays_per_row / max(elapsed, 1e-9) / 1e6
-        self.bar.update(self.task, completed=done, rate=f"{rate:.2f} Mrays/s")
+        self.bar.update(self.task, completed=done, rate=f"{rate:.2f} {self.unit}")
 
     def __exit__(self, *exc):
         if self.bar is not None:
@@ -555,8 +555,15 @@ def _open_scene(spinner, command, scene, camera_name):
               help="Render frame K of the file's animation (its 'animation:' section) as a "
                    "still: the same pixels as frame K of 'luxel animate'. [default: the scene "
                    "as the file writes it, before any track applies]")
+@click.option("--workers", type=click.IntRange(1, 512), default=None, metavar="N",
+              help="Render the image's bands of rows on a Dask LocalCluster of N worker "
+                   "processes on this machine, assembled into the PNG as they come.")
+@click.option("--scheduler", default=None, metavar="ADDRESS",
+              help="Render the image's bands on the existing Dask cluster whose scheduler "
+                   "is at ADDRESS (tcp://HOST:PORT).")
 def render(scene, output, width, height, shading, specular, camera_name, srgb, cull, renderer,
-           max_depth, samples, shadows, shadow_map_size, shadow_filter, edges, fresnel, frame):
+           max_depth, samples, shadows, shadow_map_size, shadow_filter, edges, fresnel, frame,
+           workers, scheduler):
     """Render the scene file SCENE (luxel's YAML scene format, or JSON in the same
     structure) through one of its cameras and write one image. SCENE may also be a mesh
     file (.obj, .ply, .stl, .off, .gltf, .glb): it is shown with its own materials (OBJ's
@@ -566,13 +573,24 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
     exit status 2. A file with no camera is rendered through a perspective camera that
     frames the whole scene (its world bounding box) from the front, a little right and
     above; 'luxel info SCENE' shows it.
+
+    A PNG of 8 megapixels or more is rendered and written in bands of rows (the same
+    pixels as one piece, a band's memory at a time); --workers or --scheduler render the
+    bands on Dask workers.
     """
-    from .render import render as render_scene
+    from .image import BANDED_PIXELS
 
     shading, specular = shading.lower(), specular.lower()
     if output is None:
         output = Path(Path(scene).stem + ".png")
     _check_output(output)
+    distributed = workers is not None or scheduler is not None
+    if workers is not None and scheduler is not None:
+        raise LuxelError("give --workers N or --scheduler ADDRESS, not both")
+    png = image_format(output.suffix) == "PNG"
+    if distributed and not png:
+        raise LuxelError(f"{output}: --workers and --scheduler write a PNG (.png), band by band")
+    banded = distributed or (png and width * height >= BANDED_PIXELS)
     console = _progress_console()
     start = time.perf_counter()
     with _Spinner(console) as spinner:
@@ -589,20 +607,82 @@ def render(scene, output, width, height, shading, specular, camera_name, srgb, c
         spinner.update(f"luxel render: {triangles:,} triangles, {width}x{height}, {what}"
                        + _first_run_hint(renderer, shading))
         rendered = time.perf_counter()
-        with _RayProgress(console, spinner, width * samples) as progress:
-            frame = render_scene(loaded, camera, width=width, height=height, shading=shading,
-                                 specular=specular, cull_backfaces=cull, renderer=renderer,
-                                 max_depth=max_depth, samples=samples, shadows=shadows,
-                                 fresnel=fresnel, progress=progress, edges=edges,
-                                 shadow_map_size=shadow_map_size,
-                                 shadow_filter=shadow_filter.lower())
+        options = dict(width=width, height=height, shading=shading, specular=specular,
+                       cull_backfaces=cull, renderer=renderer, max_depth=max_depth,
+                       samples=samples, shadows=shadows, fresnel=fresnel, edges=edges,
+                       shadow_map_size=shadow_map_size, shadow_filter=shadow_filter.lower())
+        unit = "Mrays/s" if renderer == "raytrace" else "Mpx/s"
+        with _RayProgress(console, spinner, width * samples if unit == "Mrays/s" else width,
+                          unit) as progress:
+            if banded:
+                spinner.update(f"luxel render: rendering {output} in bands")
+                _render_bands(loaded, camera_name, scene, camera, srgb, options, output,
+                              progress, workers, scheduler, spinner)
+            else:
+                from .render import render as render_scene
+                still = render_scene(loaded, camera, progress=progress, **options)
         rendered = time.perf_counter() - rendered
-        spinner.update(f"luxel render: writing {output}")
-        _write(lambda _, path: frame.save(path, srgb=srgb), None, output)
+        if not banded:
+            spinner.update(f"luxel render: writing {output}")
+            _write(lambda _, path: still.save(path, srgb=srgb), None, output)
     seconds = time.perf_counter() - start
     how = f"{shading} shading" if renderer == "raster" else f"ray traced, depth {max_depth}"
     click.echo(f"wrote {output} ({width}x{height}, {triangles:,} triangles, {how}, "
                f"camera {name!r}) in {seconds:.2f} s (render {rendered:.2f} s)")
+
+
+def _band_pixels(bands, srgb):
+    """uint8 rows of each (first, Frame) of ``bands``, each Frame dropped before the next
+    band is rendered (so the buffer pool can hand its memory to the next)."""
+    for _, band in bands:
+        pixels = band.to_uint8(srgb)
+        del band
+        yield pixels
+
+
+def _render_bands(loaded, camera_name, label, camera, srgb, options, output, progress,
+                  workers, scheduler, spinner):
+    """`render`'s large or distributed still: bands of rows into the PNG as they come, from
+    this process (lx.render_bands) or from Dask workers (distributed.render_bands)."""
+    from .image import save_png_bands
+    from .render import band_rows, render_bands
+
+    width, height = options["width"], options["height"]
+    if workers is None and scheduler is None:
+        blocks = _band_pixels(render_bands(loaded, camera, progress=progress, **options), srgb)
+        return _write(lambda _, path: save_png_bands(path, height, width, blocks), None, output)
+    from . import distributed as dd
+
+    rows = band_rows(width, height, options["renderer"], options["samples"])
+    bands = [(first, min(first + rows, height)) for first in range(0, height, rows)]
+    spinner.update(f"luxel render: starting the Dask workers" if workers else
+                   f"luxel render: connecting to {scheduler}")
+    client, cluster = dd.connect(workers, scheduler)
+    try:
+        data = dd.scatter_scene(client, loaded)       # already at --frame
+        spinner.update(f"luxel render: warming up the workers")
+        report, first = dd.warm(client, data, None, camera_name, label, srgb,
+                                {**options, "rows": bands[0]})
+        for address, host, seconds, cold in report:
+            spinner.echo(f"luxel render: warm-up: worker {address} ({host}): kernels "
+                         f"{'compiled' if cold else 'loaded'} in {seconds:.2f} s")
+        spinner.update(f"luxel render: {len(bands)} bands on {len(report)} workers")
+
+        def blocks():
+            yield first
+            done = bands[0][1]
+            for (_, end), pixels in zip(bands[1:], dd.render_bands(
+                    client, data, bands[1:], None, camera_name, label, srgb, **options)):
+                if progress is not None:
+                    progress(done, height)
+                done = end
+                yield pixels
+            if progress is not None:
+                progress(height, height)
+
+        _write(lambda _, path: save_png_bands(path, height, width, blocks()), None, output)
+    finally:
+        dd.close(client, cluster)
 
 
 @main.command(short_help="Every term of eq. (26) of a scene as a labelled contact sheet.")
@@ -935,7 +1015,8 @@ def animate(scene, out, frame_range, fps, workers, scheduler, **options):
 
 
 # every option of `render` (but its output and --frame) is an option of `animate` too
-animate.params.extend(p for p in render.params if p.name not in ("scene", "output", "frame"))
+animate.params.extend(p for p in render.params
+                      if p.name not in ("scene", "output", "frame", "workers", "scheduler"))
 
 if __name__ == "__main__":  # pragma: no cover
     main()

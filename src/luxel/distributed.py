@@ -4,6 +4,7 @@
     connect(scheduler="tcp://host:8786")  # an existing cluster
     warm(client, data, frame, ...)        # compile (or load) the kernels on every worker
     for frame, pixels in render_frames(client, scene, frames, ...): ...
+    for pixels in render_bands(client, scene, bands, ...): ...   # one still's rows, in order
 
 The loaded Scene — its meshes and textures are arrays inside it, so the workers need no
 shared disk and no copy of the files — is scattered to every worker once
@@ -15,6 +16,13 @@ the client to write. A worker that dies loses only the frames it was rendering: 
 scheduler runs them again elsewhere (and the scene is fetched again from a worker that
 holds it by any worker that joins). Workers render through the same function as a local
 run (``animation.render_frame``), so a frame is the same bits wherever it was made.
+
+One large still (``luxel render --workers N | --scheduler ADDRESS``) is split into bands
+of rows: each band is a task rendered through its rows of the frame (``lx.render(...,
+rows=...)``: bit for bit those rows of a local render) that returns its uint8 pixels, and
+``render_bands`` yields them in order for the client to encode into the PNG as they come;
+it keeps at most a few bands per worker in flight, so neither the client nor a worker ever
+holds the whole frame.
 
 Numba compiles luxel's kernels once per machine: ``warm`` has one worker of each host
 render the first frame (it compiles the kernels, or loads them from the cache on disk:
@@ -82,7 +90,7 @@ def _warm_task(scene, frame, camera, label, srgb, options, full):
         kernel = SHADERS[SHADING_MODES[options.get("shading", "phong")]]
     start = time.perf_counter()
     cold = kernel is not None and not _jitcache.compiled(kernel)
-    small = {} if full else {"width": 8, "height": 8}
+    small = {} if full else {"width": 8, "height": 8, "rows": None}
     pixels = render_frame(scene, frame, camera, label, srgb, **{**options, **small})
     return socket.gethostname(), time.perf_counter() - start, cold, pixels if full else None
 
@@ -141,3 +149,44 @@ def render_frames(client, scene_data, frames, camera=None, label="scene", srgb=F
             future.release()
     finally:
         client.cancel(futures)
+
+
+def _band_task(scene, frame, camera, label, srgb, options, rows):
+    from .animation import render_frame
+
+    return render_frame(scene, frame, camera, label, srgb, rows=rows, **options)
+
+
+def render_bands(client, scene_data, bands, frame=None, camera=None, label="scene", srgb=False,
+                 ahead=None, **options):
+    """Yield the uint8 pixels of each band (first, end) of ``bands`` of one frame (``frame``
+    of the scene's animation, None: the scene itself), in order, rendered by the workers;
+    ``scene_data`` is scatter_scene's future, ``options`` lx.render's. At most ``ahead``
+    bands (default two per worker) are in flight or done but not yet taken, so the client
+    holds one band at a time and the workers a few. A worker that dies costs only its
+    bands in flight (Dask runs them again)."""
+    from collections import deque
+
+    if ahead is None:
+        ahead = 2 * max(1, len(client.scheduler_info(n_workers=-1)["workers"]))
+    todo, queue = iter(bands), deque()
+    stamp = time.monotonic_ns()
+
+    def submit():
+        for rows in todo:
+            queue.append(client.submit(_band_task, scene_data, frame, camera, label, srgb,
+                                       options, rows, pure=False,
+                                       key=f"luxel-band-{rows[0]}-{stamp}"))
+            return
+
+    try:
+        for _ in range(ahead):
+            submit()
+        while queue:
+            future = queue.popleft()
+            pixels = future.result()
+            future.release()
+            submit()
+            yield pixels
+    finally:
+        client.cancel(list(queue))

@@ -5,7 +5,8 @@ float32, as NumPy computes it, or the sRGB encoding through a table of its 256 s
 a frame never needs per-pixel float64 temporaries. PNG files are written in bands of
 rows (filtered, then compressed with zlib as they come: `write_png`) when they are large,
 so writing a big frame holds one band of bytes, not a copy of the image; smaller images
-and other formats go through Pillow.
+and other formats go through Pillow. `save_png_bands` writes a frame rendered in bands
+(lx.render_bands) as its bands come.
 
 Every file is written atomically (`atomic_write`): into a temporary file beside the
 target, named ``.<name>.<pid>.<random>.tmp``, then renamed over it. Temporaries that a
@@ -213,6 +214,15 @@ def write_png(fh, height, width, channels, band, level=6):
     """A PNG (8 bits per channel, RGB or RGBA) to the binary file ``fh``; ``band(first,
     end)`` gives rows [first, end) as uint8 (end - first, width, channels). Rows are
     filtered and compressed band by band, so memory holds one band at a time."""
+    write_png_blocks(fh, height, width, channels,
+                     (band(first, min(first + BAND_ROWS, height))
+                      for first in range(0, height, BAND_ROWS)), level)
+
+
+def write_png_blocks(fh, height, width, channels, blocks, level=6):
+    """write_png from ``blocks``: an iterable of uint8 (rows, width, channels) arrays, the
+    image's rows from the top in order (any number of rows each, ``height`` in all), each
+    filtered and compressed BAND_ROWS rows at a time as it comes."""
     if channels not in (3, 4):
         raise LuxelError(f"PNG: expected 3 (RGB) or 4 (RGBA) channels, got {channels}")
     fh.write(b"\x89PNG\r\n\x1a\n")
@@ -221,15 +231,24 @@ def write_png(fh, height, width, channels, band, level=6):
            + bytes([8, colour_type, 0, 0, 0]))
     squeeze = zlib.compressobj(level)
     previous = np.zeros(width * channels, np.uint8)
-    for first in range(0, height, BAND_ROWS):
-        end = min(first + BAND_ROWS, height)
-        rows = np.ascontiguousarray(band(first, end)).reshape(end - first, width * channels)
-        lines = np.empty((end - first, width * channels + 1), np.uint8)
-        filter_rows(rows, previous, channels, lines)
-        previous = rows[-1].copy()
-        data = squeeze.compress(lines)
-        if data:
-            _chunk(fh, b"IDAT", data)
+    written = 0
+    for block in blocks:
+        block = np.asarray(block)
+        if block.dtype != np.uint8 or block.shape[1:] != (width, channels) \
+                or written + len(block) > height:
+            raise LuxelError(f"PNG: a band of {block.dtype} {block.shape} does not fit a "
+                             f"{width}x{height} image of {channels} channels")
+        for first in range(0, len(block), BAND_ROWS):
+            rows = np.ascontiguousarray(block[first:first + BAND_ROWS]).reshape(-1, width * channels)
+            lines = np.empty((len(rows), width * channels + 1), np.uint8)
+            filter_rows(rows, previous, channels, lines)
+            previous = rows[-1].copy()
+            data = squeeze.compress(lines)
+            if data:
+                _chunk(fh, b"IDAT", data)
+        written += len(block)
+    if written != height:
+        raise LuxelError(f"PNG: the bands held {written} rows of the image's {height}")
     _chunk(fh, b"IDAT", squeeze.flush())
     _chunk(fh, b"IEND", b"")
 
@@ -358,6 +377,17 @@ def _save(path, height, width, channels, band, whole):
             raise LuxelError(f"{path}: cannot write this image format ({exc})") from None
 
     atomic_write(path, write)
+
+
+def save_png_bands(path, height, width, blocks, channels=3):
+    """Write a PNG atomically from ``blocks``, the image's rows from the top as uint8
+    (rows, width, channels) arrays (write_png_blocks): a frame rendered in bands
+    (lx.render_bands) is encoded as its bands come, never held whole. ``blocks`` is
+    consumed inside the write, so an error or a signal while it renders leaves no file."""
+    path = _check_target(path)
+    if (image_format(path.suffix) or "") != "PNG":
+        raise LuxelError(f"{path}: a frame rendered in bands is written as PNG (.png)")
+    atomic_write(path, lambda fh: write_png_blocks(fh, height, width, channels, blocks))
 
 
 def save_image(pixels, path):

@@ -1,6 +1,13 @@
 """``lx.render``: one entry point for every renderer, with its arguments checked once, and
 the frame's memory estimated (`frame_bytes`) against what the process can get
-(`available_memory`) before anything large is allocated."""
+(`available_memory`) before anything large is allocated.
+
+``lx.render_bands`` renders a frame as bands of rows, each a Frame bit for bit equal to
+those rows of the whole frame (``lx.render(..., rows=(first, end))`` renders one band), so
+a frame too large for memory is rendered and written (`image.save_png_bands`) one band at
+a time: the rasterizer shares the frame's vertex, clipping and shadow-map stages between
+its bands and rasterizes and shades each with the frame's pixel coordinates; the ray
+tracer traces each row's rays as in the whole frame."""
 
 import numpy as np
 
@@ -8,7 +15,7 @@ from . import _check
 from ._numba_init import import_arraymath_without_scipy
 from .errors import LuxelError
 from .image import Frame
-from .raster.pipeline import SPECULAR_MODELS, render_raster
+from .raster.pipeline import SPECULAR_MODELS, raster_bands
 from .raster import shadows as shadow_maps
 from .raster.rasterize import SAMPLE_COUNTS
 from .raster.shade import SHADING_MODES
@@ -46,15 +53,34 @@ VERTEX_BYTES, TRIANGLE_BYTES = 80, 48
 OVERHEAD_BYTES = 64 << 20
 
 
-def frame_bytes(width, height, renderer="raster", samples=1, vertices=0, triangles=0):
-    """An estimate of the peak memory a render of width x height allocates: its per-pixel
-    buffers (PIXEL_BYTES; the rasterizer's face and depth once per sample) plus the
-    per-vertex and per-triangle tables and a fixed overhead."""
+#: A band of `band_rows` holds at most this many bytes of per-pixel buffers.
+BAND_BYTES = 256 << 20
+
+
+def pixel_bytes(renderer="raster", samples=1):
+    """Bytes per pixel of a frame's buffers (PIXEL_BYTES; the rasterizer's face and depth
+    once per sample, and the nearest sample's per pixel)."""
     per_pixel = PIXEL_BYTES[renderer]
     if renderer == "raster" and samples > 1:
         per_pixel += 8 * (samples - 1) + 8
-    return (width * height * per_pixel + vertices * VERTEX_BYTES + triangles * TRIANGLE_BYTES
-            + OVERHEAD_BYTES)
+    return per_pixel
+
+
+def band_rows(width, height, renderer="raster", samples=1):
+    """Rows per band for a banded render: as many as keep a band's buffers within
+    BAND_BYTES (a multiple of the rasterizer's 16-row tiles), at least 16, at most height."""
+    rows = BAND_BYTES // (width * pixel_bytes(renderer, samples)) // 16 * 16
+    return int(min(height, max(16, rows)))
+
+
+def frame_bytes(width, height, renderer="raster", samples=1, vertices=0, triangles=0,
+                rows=None):
+    """An estimate of the peak memory a render of width x height allocates: its per-pixel
+    buffers (pixel_bytes; of ``rows`` rows when it is rendered in bands of that many rows)
+    plus the per-vertex and per-triangle tables and a fixed overhead."""
+    rows = height if rows is None else min(rows, height)
+    return (width * rows * pixel_bytes(renderer, samples) + vertices * VERTEX_BYTES
+            + triangles * TRIANGLE_BYTES + OVERHEAD_BYTES)
 
 
 def _read(path):
@@ -116,14 +142,16 @@ def _size_text(n):
     return f"{n / (1 << 30):.1f} GB" if n >= 1 << 30 else f"{max(n, 0) / (1 << 20):.0f} MB"
 
 
-def check_memory(width, height, renderer, samples=1, vertices=0, triangles=0):
-    """LuxelError when the frame's estimated memory exceeds what the process can get."""
-    need = frame_bytes(width, height, renderer, samples, vertices, triangles)
+def check_memory(width, height, renderer, samples=1, vertices=0, triangles=0, rows=None):
+    """LuxelError when the frame's estimated memory (in bands of ``rows`` rows, if given)
+    exceeds what the process can get."""
+    need = frame_bytes(width, height, renderer, samples, vertices, triangles, rows)
     have, source = available_memory()
     if need > have:
-        raise LuxelError(f"render: a {width}x{height} frame needs about {_size_text(need)} of "
-                         f"memory, more than the {_size_text(have)} this process can get "
-                         f"({source}); render it smaller")
+        how = f" in bands of {rows} rows" if rows is not None and rows < height else ""
+        raise LuxelError(f"render: a {width}x{height} frame{how} needs about "
+                         f"{_size_text(need)} of memory, more than the {_size_text(have)} "
+                         f"this process can get ({source}); render it smaller")
 
 
 def _whole(name, value, low, high):
@@ -144,8 +172,12 @@ def _edge_color(value, background):
 def render(scene, camera, width=640, height=480, shading="phong", specular="phong",
            cull_backfaces=True, renderer="raster", max_depth=5, samples=1, shadows=None,
            fresnel=False, analytic=True, progress=None, edges=False, edge_color=None,
-           shadow_map_size=shadow_maps.DEFAULT_SIZE, shadow_filter="none"):
+           shadow_map_size=shadow_maps.DEFAULT_SIZE, shadow_filter="none", rows=None):
     """Render ``scene`` through ``camera`` into a width x height Frame.
+
+    rows = (first, end): only image rows first ... end − 1 (row 0 at the top) of the width x
+    height frame, as a Frame of end − first rows, bit for bit those rows of the whole
+    frame's (render_bands renders all of a frame that way).
 
     renderer: "raster" (the z-buffer pipeline, the default) or "raytrace" (Whitted, SPEC §6).
     specular: "phong" (R·V)^n, eq. (24), or "blinn" (N·H)^n.
@@ -175,21 +207,77 @@ def render(scene, camera, width=640, height=480, shading="phong", specular="phon
     The ray tracer always shades per point with the exact or interpolated normal, so
     ``shading`` does not apply to it.
     """
+    if rows is not None:
+        rows = _rows(rows, height)
     job = checked_job("render", scene, camera, width, height, shading, specular,
                       cull_backfaces, renderer, max_depth, samples, shadows, fresnel, analytic,
-                      progress, edges, edge_color)
+                      progress, edges, edge_color, rows=None if rows is None else rows[1] - rows[0])
+    _shadow_options(job, shadows, shadow_map_size, shadow_filter)
+    if rows is None:
+        return run_job(job)
+    return next(run_bands(job, [rows]))[1]
+
+
+def render_bands(scene, camera, width=640, height=480, rows=None, **options):
+    """Render ``scene`` through ``camera`` as a width x height frame in bands of ``rows``
+    rows (default `band_rows`: a band's buffers within BAND_BYTES): yields (first row,
+    Frame of its rows) from the top down, each Frame bit for bit those rows of
+    ``render(scene, camera, width, height, **options)``. Only one band's buffers are
+    needed at a time (drop each Frame before taking the next); the memory check counts one
+    band. ``options`` are render's; progress(rows_done, height) is called as rows finish."""
+    import inspect
+
+    try:
+        bound = inspect.signature(render).bind(scene, camera, width, height, **options)
+    except TypeError as exc:
+        raise LuxelError(f"render_bands: {exc}") from None
+    bound.apply_defaults()
+    a = bound.arguments
+    if a["rows"] is not None:
+        raise LuxelError("render_bands: rows is the band height here, a number")
+    height = _size("height", height)
+    if rows is None:
+        renderer, samples = a["renderer"], a["samples"]
+        rows = band_rows(_size("width", width), height,
+                         renderer if renderer in RENDERERS else "raster",
+                         samples if isinstance(samples, int) else 1)
+    rows = _whole("rows", rows, 1, height)
+    job = checked_job("render_bands", *(a[k] for k in _CHECKED_ARGS), rows=rows)
+    _shadow_options(job, a["shadows"], a["shadow_map_size"], a["shadow_filter"])
+    bands = [(first, min(first + rows, height)) for first in range(0, height, rows)]
+    yield from run_bands(job, bands, a["progress"])
+
+
+#: render's arguments that checked_job takes, in its order.
+_CHECKED_ARGS = ("scene", "camera", "width", "height", "shading", "specular", "cull_backfaces",
+                 "renderer", "max_depth", "samples", "shadows", "fresnel", "analytic",
+                 "progress", "edges", "edge_color")
+
+
+def _rows(rows, height):
+    try:
+        first, end = (int(r) for r in rows)
+    except (TypeError, ValueError):
+        raise LuxelError(f"render: rows must be (first, end), got {rows!r}") from None
+    if not 0 <= first < end <= height:
+        raise LuxelError(f"render: rows must be (first, end) with 0 <= first < end <= height "
+                         f"({height}), got {rows!r}")
+    return first, end
+
+
+def _shadow_options(job, shadows, shadow_map_size, shadow_filter):
     if job["renderer"] == "raster":
         options = (shadow_maps.check_size(shadow_map_size), shadow_maps.check_filter(shadow_filter))
         job["shadow_maps"] = options if shadows else None
-    return run_job(job)
 
 
-def checked_job(caller, *args):
+def checked_job(caller, *args, rows=None):
     """render's arguments (in render's order, after ``caller``) checked once, as the dict
     run_job takes: a LuxelError naming ``caller`` otherwise. lx.explain checks its
-    arguments with the same function."""
+    arguments with the same function. rows: the rows of a band, when the frame is
+    rendered in bands (its memory is then one band's)."""
     try:
-        return _checked(*args)
+        return _checked(*args, rows=rows)
     except LuxelError as exc:
         message = str(exc)
         if caller != "render" and message.startswith("render:"):
@@ -198,7 +286,8 @@ def checked_job(caller, *args):
 
 
 def _checked(scene, camera, width, height, shading, specular, cull_backfaces, renderer,
-             max_depth, samples, shadows, fresnel, analytic, progress, edges, edge_color):
+             max_depth, samples, shadows, fresnel, analytic, progress, edges, edge_color,
+             rows=None):
     if not isinstance(scene, Scene):
         raise LuxelError(f"render: scene must be a luxel Scene, got {type(scene).__name__}")
     if not isinstance(camera, Camera):
@@ -214,10 +303,11 @@ def _checked(scene, camera, width, height, shading, specular, cull_backfaces, re
         raise LuxelError(f"render: unknown renderer {renderer!r}; choose one of "
                          + ", ".join(repr(r) for r in RENDERERS))
     import_arraymath_without_scipy()  # before the first kernel loads (see _numba_init)
-    check_memory(width, height, renderer, samples if isinstance(samples, int) else 1)
+    check_memory(width, height, renderer, samples if isinstance(samples, int) else 1,
+                 rows=rows)
     draw = job["draw"] = scene.flatten()
     check_memory(width, height, renderer, samples if isinstance(samples, int) else 1,
-                 len(draw.positions), len(draw.faces))
+                 len(draw.positions), len(draw.faces), rows)
     if renderer == "raytrace":
         if shading == "wireframe" or edges:
             raise LuxelError("render: wireframe and edges are the rasterizer's "
@@ -246,20 +336,36 @@ def _checked(scene, camera, width, height, shading, specular, cull_backfaces, re
 def run_job(job, terms=None):
     """Render a checked job (checked_job) → Frame. terms: None, or the float32 array the
     same kernels fill with each term of eq. (26) beside the colour (lx.explain)."""
+    return next(run_bands(job, [(0, job["height"])], job["progress"], terms))[1]
+
+
+def run_bands(job, bands, progress=None, terms=None):
+    """Render a checked job's image rows band by band: yields (first, Frame of rows [first,
+    end)) for each (first, end) of ``bands``; progress(rows done, height) after each band
+    (the ray tracer's also within a band); terms as for run_job (one band, the frame)."""
     draw, camera, width, height = job["draw"], job["camera"], job["width"], job["height"]
     background = job["scene"].background
     if job["renderer"] == "raytrace":
         from .raytrace.pipeline import render_raytrace
-        color, depth, face_id = render_raytrace(
-            draw, camera, width, height, job["specular_model"], background, job["max_depth"],
-            job["side"], job["shadows"], job["fresnel"], job["analytic"], job["progress"],
-            terms)
-        return Frame(color, depth, face_id, None, renderer="raytrace")
+        for first, end in bands:
+            within = None if progress is None else \
+                (lambda done, _, first=first: progress(first + done, height))
+            color, depth, face_id = render_raytrace(
+                draw, camera, width, height, job["specular_model"], background,
+                job["max_depth"], job["side"], job["shadows"], job["fresnel"], job["analytic"],
+                within, terms, (first, end))
+            yield first, Frame(color, depth, face_id, None, renderer="raytrace")
+        return
     draw = draw.for_camera(camera, width / height)  # infinite planes, as quads in view
-    color, fragments = render_raster(draw, camera, width, height, job["mode"],
-                                     job["specular_model"], job["cull_backfaces"], background,
-                                     job["samples"], job["edge_rgb"], terms,
-                                     job.get("shadow_maps"))
-    face, depth = fragments.nearest
-    return Frame(color, depth, face, fragments.coverage, renderer="raster",
-                 shading=job["shading"])
+    frames = raster_bands(draw, camera, width, height, job["mode"], job["specular_model"],
+                          job["cull_backfaces"], background, bands, job["samples"],
+                          job["edge_rgb"], terms, job.get("shadow_maps"))
+    for (first, end), (color, fragments) in zip(bands, frames):
+        face, depth = fragments.nearest
+        frame = Frame(color, depth, face, fragments.coverage, renderer="raster",
+                      shading=job["shading"])
+        del color, fragments, face, depth
+        yield first, frame
+        del frame  # the next band may reuse its buffers once the caller drops it too
+        if progress is not None and len(bands) > 1:
+            progress(end, height)

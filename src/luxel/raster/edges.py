@@ -19,10 +19,12 @@ OFFSET_PIXELS = 1.5  # the depth offset: the triangle's depth slope over this ma
 
 
 @njit(cache=True, inline="always")
-def _line(color, depth, xa, ya, za, xb, yb, zb, offset, rgb):
+def _line(color, depth, xa, ya, za, xb, yb, zb, offset, rgb, top):
     """Step from (xa, ya) to (xb, yb) (window, y up) and colour the pixels it passes whose
-    depth (H, W) is at least the line's z − offset."""
+    depth (H, W) is at least the line's z − offset; the buffers hold pixel rows
+    [top − H, top) (y up) of the frame."""
     H, W = depth.shape
+    bottom = top - H
     if xb < xa or (xb == xa and yb < ya):  # one direction for both triangles of a shared edge
         xa, ya, za, xb, yb, zb = xb, yb, zb, xa, ya, za
     # The guard band keeps corners within ±2^15 pixels, so the loop is bounded.
@@ -32,19 +34,21 @@ def _line(color, depth, xa, ya, za, xb, yb, zb, offset, rgb):
     dx, dy, dz = (xb - xa) / steps, (yb - ya) / steps, (zb - za) / steps
     for s in range(steps + 1):
         x, y = xa + dx * s, ya + dy * s
-        if x < 0.0 or y < 0.0 or x >= W or y >= H:
+        if x < 0.0 or y < bottom or x >= W or y >= top:
             continue
-        i, row = int(x), H - 1 - int(y)
+        i, row = int(x), top - 1 - int(y)
         if za + dz * s <= depth[row, i] + offset:
             color[row, i, 0], color[row, i, 1], color[row, i, 2] = rgb
 
 
 @njit(cache=True, parallel=True)
-def draw_edges(color, depth, window, triangles, order, rgb):
+def draw_edges(color, depth, window, triangles, order, rgb, top=-1):
     """Colour the edges of every triangle that was drawn (order != SKIP) into color, float32
     (H, W, 3), depth-tested against depth float32 (H, W); window (N, 4) the corners'
     window coordinates, triangles int32 (T, 3). Threads may write one pixel at once, always
-    with the same colour."""
+    with the same colour. top: the buffers hold the band of pixel rows [top − H, top)
+    (y up) of a taller frame (−1: the frame itself)."""
+    top = depth.shape[0] if top < 0 else top
     for t in prange(triangles.shape[0]):
         if order[t] == SKIP:
             continue
@@ -61,6 +65,6 @@ def draw_edges(color, depth, window, triangles, order, rgb):
             gx = ((z1 - z0) * (y2 - y0) - (z2 - z0) * (y1 - y0)) / area
             gy = ((z2 - z0) * (x1 - x0) - (z1 - z0) * (x2 - x0)) / area
             offset += OFFSET_PIXELS * max(abs(gx), abs(gy))
-        _line(color, depth, x0, y0, z0, x1, y1, z1, offset, rgb)
-        _line(color, depth, x1, y1, z1, x2, y2, z2, offset, rgb)
-        _line(color, depth, x2, y2, z2, x0, y0, z0, offset, rgb)
+        _line(color, depth, x0, y0, z0, x1, y1, z1, offset, rgb, top)
+        _line(color, depth, x1, y1, z1, x2, y2, z2, offset, rgb, top)
+        _line(color, depth, x2, y2, z2, x0, y0, z0, offset, rgb, top)

@@ -159,37 +159,43 @@ def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
 
 
 def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cull_backfaces,
-              tri_material, materials, uv, textures, samples=1):
+              tri_material, materials, uv, textures, samples=1, rows=None):
     """Coverage and depth test of every triangle at ``samples`` points per pixel (SPEC §1,
     multisampling) → Fragments, the pieces of clipped faces reported as their source face;
-    ``textures`` = (texels, table, n_levels, has_alpha)."""
+    ``textures`` = (texels, table, n_levels, has_alpha). rows = (first, end): only image
+    rows [first, end) of the width x height frame (a band: the same fragments as those
+    rows of the whole frame, which the window coordinates already are), None: all."""
+    first, end = (0, height) if rows is None else rows
+    bottom, top = height - end, height - first  # the band in pixel rows, y up
     offsets = sample_offsets(samples)
     n = len(triangles)
     order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
     drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
     tiles_x = (width + TILE_WIDTH - 1) // TILE_WIDTH
-    tile_count = np.zeros((RANGES, tiles_x * ((height + TILE_HEIGHT - 1) // TILE_HEIGHT)), np.int64)
+    tiles_y = (end - first + TILE_HEIGHT - 1) // TILE_HEIGHT
+    tile_count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)
     setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
-                    n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()))
-    start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x)
-    face = frame_buffers.empty((height, width * samples), np.int32)
-    depth = frame_buffers.empty((height, width * samples), np.float32)
-    coverage = frame_buffers.empty((height, width), np.int32)
+                    n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()), bottom, top)
+    start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom, top)
+    face = frame_buffers.empty((end - first, width * samples), np.int32)
+    depth = frame_buffers.empty((end - first, width * samples), np.float32)
+    coverage = frame_buffers.empty((end - first, width), np.int32)
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
     rasterize_tiles(interleaved(len(start) - 1), triangles, fixed, window, order, box, start,
-                    items, tiles_x, width, height,
+                    items, tiles_x, width, bottom, top,
                     n_faces, source, face, depth, coverage, tri_material, materials, uv,
                     cutouts, table, n_levels, has_alpha, offsets)
     return Fragments(face, depth, coverage, samples, order)
 
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background, terms=None,
-          shadows=None):
+          shadows=None, band=None):
     """Colour every fragment in ``mode`` (shade.py) → float32 (H, W, 3); the wireframe mode
     leaves the background alone, for its edges. terms: None, or float32 (H, W, term_rows)
     that lx.explain has the same kernel fill with each term of eq. (26). shadows: None, or
-    the shadow maps (shadows.shadow_maps)."""
+    the shadow maps (shadows.shadow_maps). band = (first, height): the fragments are image
+    rows first ... of a frame ``height`` rows tall (None: the whole frame)."""
     if mode == WIREFRAME:
         color = frame_buffers.empty(fragments.coverage.shape + (3,), np.float32)
         color[...] = np.clip(background, 0.0, 1.0)
@@ -204,15 +210,18 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     mesh = (draw.faces, draw.vertices, clip, draw.face_material)
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model, shadows)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
+    first, height = (0, len(color)) if band is None else band
     SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
-                  table, n_levels, background, NO_TERMS if terms is None else terms)
+                  table, n_levels, background, NO_TERMS if terms is None else terms,
+                  (first, height))
     return color
 
 
-def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples=1):
-    """vertex → clip → viewport → rasterize for one DrawList through view_projection →
-    (clip coordinates (V, 4), window coordinates (N, 4) and raster triangles (T, 3),
-    the clipped pieces' included, and the Fragments)."""
+def window_stage(draw, view_projection, width, height):
+    """vertex → clip → viewport for one DrawList through view_projection → (clip
+    coordinates (V, 4), and what rasterize takes of the raster triangles: window (N, 4)
+    and snapped (N, 2) coordinates, triangles (T, 3) with the clipped pieces, skip (T,),
+    source (C,), material (T,) and uv (N, 2))."""
     clip, codes, window, fixed = vertex_stage(draw.positions, view_projection, width, height)
     new_vertices, triangles, skip, corner_bary, source = clip_stage(clip, codes, draw.faces,
                                                                     width, height)
@@ -220,29 +229,57 @@ def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples
         new_window, new_fixed = viewport_stage(new_vertices, width, height)
         window, fixed = np.concatenate([window, new_window]), np.concatenate([fixed, new_fixed])
     tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
-    fragments = rasterize(window, fixed, triangles, skip, len(draw.faces), source, width, height,
-                          cull_backfaces, tri_material, draw.materials, uv,
-                          draw.packed_textures, samples)
-    return clip, window, triangles, fragments
+    return clip, (window, fixed, triangles, skip, source, tri_material, uv)
 
 
-def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
-                  samples=1, edges=None, terms=None, shadows=None):
-    """The whole pipeline for one DrawList, ``samples`` per pixel → (color, Fragments);
-    edges, an RGB colour or None: each drawn triangle's edges over the image in it
-    (edges.py); terms as for shade; shadows, None or (map size, filter code): shadow maps
-    (shadows.py)."""
-    clip, window, triangles, fragments = draw_fragments(
-        draw, camera.projection_matrix(width / height) @ camera.view_matrix(), width, height,
-        cull_backfaces, samples)
+def _rasterize_staged(draw, staged, width, height, cull_backfaces, samples=1, rows=None):
+    window, fixed, triangles, skip, source, tri_material, uv = staged
+    return rasterize(window, fixed, triangles, skip, len(draw.faces), source, width, height,
+                     cull_backfaces, tri_material, draw.materials, uv, draw.packed_textures,
+                     samples, rows)
+
+
+def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples=1):
+    """vertex → clip → viewport → rasterize for one DrawList through view_projection →
+    (clip coordinates (V, 4), window coordinates (N, 4) and raster triangles (T, 3),
+    the clipped pieces' included, and the Fragments)."""
+    clip, staged = window_stage(draw, view_projection, width, height)
+    fragments = _rasterize_staged(draw, staged, width, height, cull_backfaces, samples)
+    return clip, staged[0], staged[2], fragments
+
+
+def raster_bands(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
+                 bands, samples=1, edges=None, terms=None, shadows=None):
+    """The whole pipeline for one DrawList, ``samples`` per pixel, band by band: yields
+    (color, Fragments) of image rows [first, end) for each (first, end) of ``bands``, each
+    bit for bit those rows of the whole frame (the vertices, clipping and shadow maps are
+    the frame's, computed once; each band rasterizes and shades only its rows, with the
+    frame's pixel coordinates). edges, an RGB colour or None: each drawn triangle's edges
+    over the image in it (edges.py); terms as for shade (one band: the whole frame);
+    shadows, None or (map size, filter code): shadow maps (shadows.py)."""
+    view_projection = camera.projection_matrix(width / height) @ camera.view_matrix()
+    clip, staged = window_stage(draw, view_projection, width, height)
     if shadows is not None and len(draw.lights):  # both faces occlude; only depth is kept
         shadows = shadow_maps(draw, *shadows, lambda vp, w, h: draw_fragments(
             draw, vp, w, h, False)[3].depth)
     else:
         shadows = None
-    color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
-                  draw.packed_textures, background, terms, shadows)
-    if edges is not None or mode == WIREFRAME:
-        draw_edges(color, fragments.nearest[1], window, triangles, fragments.order,
-                   tuple(np.float32(c) for c in edges))
-    return color, fragments
+    for first, end in bands:
+        fragments = _rasterize_staged(draw, staged, width, height, cull_backfaces, samples,
+                                      (first, end))
+        color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
+                      draw.packed_textures, background, terms, shadows, (first, height))
+        if edges is not None or mode == WIREFRAME:
+            draw_edges(color, fragments.nearest[1], staged[0], staged[2], fragments.order,
+                       tuple(np.float32(c) for c in edges), height - first)
+        yield color, fragments
+        del color, fragments  # the pool reuses a band's buffers once its consumer drops them
+
+
+def render_raster(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
+                  samples=1, edges=None, terms=None, shadows=None, rows=None):
+    """The whole pipeline for one DrawList, ``samples`` per pixel → (color, Fragments) of
+    the frame, or of its image rows rows = (first, end) (raster_bands)."""
+    return next(raster_bands(draw, camera, width, height, mode, specular_model,
+                             cull_backfaces, background, [rows or (0, height)], samples, edges,
+                             terms, shadows))

@@ -83,7 +83,7 @@ def range_size(n):
 
 @njit(cache=True, parallel=True)
 def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn,
-                    tiles_x, tile_count, reach=0):
+                    tiles_x, tile_count, reach=0, bottom=0, top=-1):
     """Orientation and scissored pixel box of every triangle, the list of those drawn, and
     how many of them each screen tile gets (binning's first half, while the box is at hand).
 
@@ -97,7 +97,12 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
     and tile_count int64 (RANGES, tiles), zero on entry: range r's drawn triangles whose box
     touches tile k = ty * tiles_x + tx. reach: how far (1/SUBPIXEL pixel) the pixel's
     samples lie from its centre at most along x or y (0 for one sample, at the centre).
+
+    bottom, top: the band of pixel rows [bottom, top) (y up; top −1: the height) being
+    drawn. order and box are the whole frame's (so they do not depend on the band); only
+    triangles whose box reaches the band are listed, in tiles counted from its bottom row.
     """
+    top = height if top < 0 else top
     lo, hi = SUBPIXEL // 2 - reach, SUBPIXEL // 2 + reach  # the samples' extent in a pixel
     n = tris.shape[0]
     size = range_size(n)
@@ -129,23 +134,27 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
                 continue
             order[t] = AS_IS if area > 0 else SWAPPED
             box[t, 0], box[t, 1], box[t, 2], box[t, 3] = x0, y0, x1, y1
+            if y0 >= top or y1 < bottom:
+                continue  # drawn, but in another band
             drawn[k] = t
             k += 1
-            for ty in range(y0 // TILE_HEIGHT, y1 // TILE_HEIGHT + 1):
+            for ty in range((max(y0, bottom) - bottom) // TILE_HEIGHT,
+                            (min(y1, top - 1) - bottom) // TILE_HEIGHT + 1):
                 for tx in range(x0 // TILE_WIDTH, x1 // TILE_WIDTH + 1):
                     tile_count[r, ty * tiles_x + tx] += 1
         n_drawn[r] = k - r * size
 
 
 @njit(cache=True, parallel=True)
-def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x):
+def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 30):
     """List each drawn triangle in every tile its box overlaps, keeping submission order.
 
     drawn, n_drawn, tile_count: setup_triangles' lists of drawn triangles and their count
     per tile, range by range. Returns (start int64 (tiles + 1,), items int32): tile k's
     triangles are items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. Each tile
     holds range 0's triangles, then range 1's, ..., so the order is still submission
-    order, and the ranges are listed in parallel.
+    order, and the ranges are listed in parallel. bottom, top: the band of rows [bottom,
+    top) (y up) the tiles cover (setup_triangles).
     """
     n_tiles = tile_count.shape[1]
     size = range_size(drawn.shape[0])
@@ -162,7 +171,8 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x):
     for r in prange(RANGES):
         for m in range(r * size, r * size + n_drawn[r]):
             t = drawn[m]
-            for ty in range(box[t, 1] // TILE_HEIGHT, box[t, 3] // TILE_HEIGHT + 1):
+            for ty in range((max(box[t, 1], bottom) - bottom) // TILE_HEIGHT,
+                            (min(box[t, 3], top - 1) - bottom) // TILE_HEIGHT + 1):
                 for tx in range(box[t, 0] // TILE_WIDTH, box[t, 2] // TILE_WIDTH + 1):
                     items[fill[r, ty * tiles_x + tx]] = t
                     fill[r, ty * tiles_x + tx] += 1
@@ -210,12 +220,13 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
 
 
 @njit(cache=True, inline="always")  # called per triangle: no call overhead
-def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, height,
+def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
                         face_id, depth, coverage, material, uv, texels, table, n_levels,
                         alpha_test, offsets, at_sample):
     """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
-    [bx0, bx1] x [by0, by1] (y up); with ``alpha_test``, fragments whose texel alpha is
-    below 0.5 are discarded.
+    [bx0, bx1] x [by0, by1] (y up; pixel row j is buffer row top − 1 − j: top is the
+    height, or the top of the band drawn); with ``alpha_test``, fragments whose texel
+    alpha is below 0.5 are discarded.
 
     offsets int64 (N, 2): the N sample points' offsets from the pixel centre (1/SUBPIXEL
     pixel, sample_offsets); face_id and depth are (H, W·N), sample k of pixel i at column
@@ -274,7 +285,7 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
 
     for j in range(by0, by1 + 1):
         e0, e1, e2 = e0_row, e1_row, e2_row
-        row = height - 1 - j
+        row = top - 1 - j
         yc = j + 0.5
         z_row = zy * yc + zc
         for i in range(bx0, bx1 + 1):
@@ -324,8 +335,8 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, heig
 
 @njit(cache=True, parallel=True)
 def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_x, width,
-                    height, n_faces, source, face_id, depth, coverage, tri_material, materials, uv,
-                    texels, table, n_levels, texture_alpha, offsets):
+                    bottom, top, n_faces, source, face_id, depth, coverage, tri_material,
+                    materials, uv, texels, table, n_levels, texture_alpha, offsets):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel), in the
     order ``tiles`` (int64 (tiles,), schedule.interleaved); each first clears its pixels
     (face −1, depth 1.0 the far plane, coverage 0), which then stay in cache for its
@@ -337,17 +348,19 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
     A triangle whose material (tri_material (T,) into materials) has a texture with alpha
     (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
     the packed textures. offsets int64 (N, 2): the sample points (sample_offsets); with
-    N > 1, face_id and depth are (H, W·N), per sample (_rasterize_triangle).
+    N > 1, face_id and depth are (H, W·N), per sample (_rasterize_triangle). The buffers
+    hold the band of pixel rows [bottom, top) (y up; the whole frame: 0 and its height),
+    tiles counted from its bottom (setup_triangles).
     """
     n_samples = offsets.shape[0]
     for j in prange(tiles.shape[0]):
         at_sample = np.empty((3, n_samples), np.int64)
         k = tiles[j]
         tx0 = (k % tiles_x) * TILE_WIDTH
-        ty0 = (k // tiles_x) * TILE_HEIGHT
+        ty0 = bottom + (k // tiles_x) * TILE_HEIGHT
         tx1 = min(tx0 + TILE_WIDTH, width) - 1
-        ty1 = min(ty0 + TILE_HEIGHT, height) - 1
-        for row in range(height - 1 - ty1, height - ty0):
+        ty1 = min(ty0 + TILE_HEIGHT, top) - 1
+        for row in range(top - 1 - ty1, top - ty0):
             # Row views: indexed in 2D, LLVM vectorised these loops as scatters (AVX-512
             # vpscatterqd), a third of the kernel's time on the bunny at 1920x1080.
             face_id[row][tx0 * n_samples:(tx1 + 1) * n_samples] = -1
@@ -374,7 +387,7 @@ def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_
             face = t if t < n_faces else source[t - n_faces]
             _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
                                 max(box[t, 0], tx0), max(box[t, 1], ty0),
-                                min(box[t, 2], tx1), min(box[t, 3], ty1), height,
+                                min(box[t, 2], tx1), min(box[t, 3], ty1), top,
                                 face_id, depth, coverage, material, uv, texels, table,
                                 n_levels, alpha_test, offsets, at_sample)
 

@@ -417,7 +417,7 @@ def _resolve(color, resolve, top, bottom, n_samples):
 
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
 def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background, terms):
+                    n_levels, background, terms, band):
     """Colour every pixel of the fragment buffer face (H, W·N) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
     ``blocks`` (schedule.interleaved).
@@ -442,14 +442,19 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     terms: illumination.NO_TERMS (a render), or float32 (H, W, term_rows(n_lights)) for
     lx.explain (one sample): every term apart, unclamped, from the same steps (see
     _term_rows_for); 0 and NaN on pixels that see no surface.
+
+    band = (first, height): color and face hold image rows first ... first + H − 1 of a
+    frame ``height`` rows tall (the whole frame: (0, H)); pixels keep the frame's NDC.
     """
     faces, vertices, clip, face_material = mesh
     materials, lights, ambient, camera, specular_model, shadows = lighting
     H, W = color.shape[0], color.shape[1]
+    first, frame_height = band
     n_samples = face.shape[1] // W
-    screen = (float(W), float(H))
+    screen = (float(W), float(frame_height))
     bg = _clamp01((background[0], background[1], background[2]))
-    ndc_x, ndc_y = pixel_ndc(W, H)
+    ndc_x, ndc_y = pixel_ndc(W, frame_height)
+    ndc_y = ndc_y[first:first + H]
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
@@ -547,23 +552,23 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
 # compiling all three steps into one kernel cost 2.5 s of a cold start).
 @njit(cache=True, parallel=True)
 def shade_flat(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels, background,
-              terms):
+              terms, band):
     shade_fragments(FLAT, blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                    background, terms)
+                    background, terms, band)
 
 
 @njit(cache=True, parallel=True)
 def shade_gouraud(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                  background, terms):
+                  background, terms, band):
     shade_fragments(GOURAUD, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background, terms)
+                    n_levels, background, terms, band)
 
 
 @njit(cache=True, parallel=True)
 def shade_phong(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                background, terms):
+                background, terms, band):
     shade_fragments(PHONG, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background, terms)
+                    n_levels, background, terms, band)
 
 
 SHADERS = {FLAT: shade_flat, GOURAUD: shade_gouraud, PHONG: shade_phong}

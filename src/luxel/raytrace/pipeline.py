@@ -147,9 +147,11 @@ def camera_rays(camera, width, height):
 
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
                     samples=1, shadows=True, fresnel=False, analytic=True, progress=None,
-                    terms=None):
+                    terms=None, rows=None):
     """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W)).
-    terms: None, or float32 (H, W, trace.path_rows(n_lights)) for lx.explain (samples 1)."""
+    terms: None, or float32 (H, W, trace.path_rows(n_lights)) for lx.explain (samples 1).
+    rows = (first, end): only image rows [first, end) of the frame (each pixel's rays are
+    the whole frame's, so they are those rows' bits), None: all of them."""
     geometry, face_ids, triangle_materials = cached_geometry(draw, analytic)
     texels, table, n_levels, has_alpha = draw.packed_textures
     # A pixel's ray cone: its angle (perspective) or its width (orthographic).
@@ -164,19 +166,20 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     opaque_triangles = not (kt[triangle_materials] != 0.0).any()
     options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), spread, width0,
                see_through, bool(opaque_triangles))
-    color = np.zeros((height, width, 3), np.float32)
-    depth = np.ones((height, width), np.float32)
-    face_id = np.full((height, width), -1, np.int32)
+    first, end = (0, height) if rows is None else rows
+    color = np.zeros((end - first, width, 3), np.float32)
+    depth = np.ones((end - first, width), np.float32)
+    face_id = np.full((end - first, width), -1, np.int32)
     view_projection = camera.projection_matrix(width / height) @ camera.view_matrix()
     rays = camera_rays(camera, width, height)
-    bands = np.linspace(0, height, min(BANDS, height) + 1).astype(int)
+    bands = np.linspace(first, end, min(BANDS, end - first) + 1).astype(int)
     for k in range(len(bands) - 1):
         render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
                     geometry, draw.materials, draw.lights, draw.ambient, background,
                     (texels, table, n_levels, has_alpha), options, color, depth, face_id,
-                    numba.get_num_threads(), NO_TERMS if terms is None else terms)
+                    numba.get_num_threads(), NO_TERMS if terms is None else terms, first)
         if progress is not None:
-            progress(bands[k + 1], height)
+            progress(bands[k + 1] - first, end - first)
     hit = face_id >= 0
     face_id[hit] = face_ids[face_id[hit]]
     return color, depth, face_id

@@ -600,14 +600,15 @@ def primary_ray(camera, sx, sy, width, height):
 @njit(cache=True, parallel=True)
 def render_rows(row0, row1, width, height, samples, camera, view_projection, geometry, materials,
                 lights, ambient, background, textures, options, color, depth, face_id,
-                n_threads, terms):
+                n_threads, terms, first=0):
     """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
     jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
     color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
     face_id int32 (H, W). n_threads: numba's thread count, passed in (calling
     numba.get_num_threads here would keep this function out of the on-disk cache).
-    terms: NO_TERMS, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1)."""
+    terms: NO_TERMS, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1).
+    first: the buffers' row 0 is image row ``first`` (they hold a band of the image)."""
     # One task per thread, each tracing every n_threads-th row: neighbouring rows cost
     # about the same, so the threads finish together (a contiguous split of the band can
     # give one thread all the rows through a glass sphere and the other plain floor).
@@ -619,16 +620,17 @@ def render_rows(row0, row1, width, height, samples, camera, view_projection, geo
             trace_row(row, width, height, samples, (camera, view_projection, geometry,
                                                     materials, lights, ambient, background,
                                                     textures),
-                      work, options, color, depth, face_id, terms)
+                      work, options, color, depth, face_id, terms, row - first)
 
 
 @njit(cache=True)
-def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id, terms):
-    """One image row of `render_rows`. scene = (camera, view_projection, geometry,
-    materials, lights, ambient, background, textures), render_rows' arguments; work =
-    this thread's scratch: (ray stack float64 (STACK, STACK_FIELDS), light visibility
-    float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,), float64 (STACK_SIZE,));
-    terms: see trace."""
+def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id, terms,
+              out):
+    """One image row of `render_rows`, written into row ``out`` of the buffers. scene =
+    (camera, view_projection, geometry, materials, lights, ambient, background, textures),
+    render_rows' arguments; work = this thread's scratch: (ray stack float64 (STACK,
+    STACK_FIELDS), light visibility float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,),
+    float64 (STACK_SIZE,)); terms: see trace."""
     # Everything as uncounted views (borrow.py; our caller keeps the arrays alive): the
     # per-ray calls would otherwise spend a quarter of their time on atomic reference
     # counts of these ~30 arrays.
@@ -660,22 +662,22 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
                     fy = (sy + _jitter(i, j, 2 * k + 1)) / samples
             o, d, tmin, tmax = primary_ray(camera, i + fx, j + fy, width, height)
             if wants_terms(terms):
-                _clear_terms(terms, (row, i), lights.shape[0])
+                _clear_terms(terms, (out, i), lights.shape[0])
             c, t, fid = trace(o, d, tmin, tmax, geometry, materials, lights, ambient,
                               background, textures, ray_options, stack, visibility, scratch,
-                              terms, (row, i))
+                              terms, (out, i))
             if k < n:
                 r += min(max(c[0], 0.0), 1.0)
                 g += min(max(c[1], 0.0), 1.0)
                 b += min(max(c[2], 0.0), 1.0)
             if k == rays - 1:  # the pixel centre's ray
-                face_id[row, i] = fid
+                face_id[out, i] = fid
                 if fid != -1:
                     P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
                     M = view_projection
                     cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
                     cw = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
-                    depth[row, i] = 0.5 * (cz / cw + 1.0)
-        color[row, i, 0] = r / n
-        color[row, i, 1] = g / n
-        color[row, i, 2] = b / n
+                    depth[out, i] = 0.5 * (cz / cw + 1.0)
+        color[out, i, 0] = r / n
+        color[out, i, 1] = g / n
+        color[out, i, 2] = b / n
