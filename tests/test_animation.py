@@ -300,3 +300,59 @@ def test_render_frame_outside_and_a_still_without_animation(tmp_path):
     code, out = _run("animate", ROOT / "examples" / "shading_modes.yaml", "-o", tmp_path / "f")
     assert code == 2 and "no 'animation:' section" in out
     assert not (tmp_path / "x.png").exists() and not (tmp_path / "f").exists()
+
+
+# ================================================================ Scene.to_file
+
+def _tracks(scene):
+    """Each track as plain data that does not depend on object identity."""
+    return [(t.prop, t.interpolation, t.frames.tolist(), t.values.tolist(),
+             None if t.axis is None else t.axis.tolist(),
+             None if t.about is None else t.about.tolist()) for t in scene.animation.tracks]
+
+
+@pytest.mark.parametrize("suffix", [".yaml", ".json"])
+def test_to_file_keeps_the_animation(tmp_path, suffix):
+    """orbit.yaml and a scene built in Python (a rotate track about an odd axis, a spot's
+    direction, a camera's fovy, a material whose ka follows its animated kd) written by
+    Scene.to_file and read back: the same tracks, and the same scene at every frame tried
+    (the same bits rendered)."""
+    orbit = lx.Scene.from_file(ORBIT)
+    scene, node, mat, light, cam = _little_scene()
+    spot = lx.SpotLight(position=(0, 4, 0), direction=(0.1, -1, 0.2), cutoff=0.5)
+    scene.add_light(spot)
+    scene.animation = Animation(11, 12, scene.animation.tracks + [
+        Track(cam, "fovy", [(0, 0.7), (10, 1.1)], "smooth"),
+        Track(spot, "direction", [(0, (0.3, -1, 0)), (7.5, (0, -1, 0.3))])])
+    for original in (orbit, scene):
+        path = tmp_path / f"s{suffix}"
+        original.to_file(path)
+        again = lx.Scene.from_file(path)
+        assert again.animation.frames == original.animation.frames
+        assert again.animation.fps == original.animation.fps
+        assert _tracks(again) == _tracks(original)
+        for k in (0, 3, 7, original.animation.frames - 1):
+            a, b = original.at(k), again.at(k)
+            ca, cb = (next(iter(s.cameras.values())) for s in (a, b))
+            assert (ca.eye.tolist(), ca.fovy) == (cb.eye.tolist(), cb.fovy)
+            assert [(M.tolist(), m.ambient.tolist(), m.diffuse.tolist()) for _, M, m in a.nodes()] \
+                == [(M.tolist(), m.ambient.tolist(), m.diffuse.tolist()) for _, M, m in b.nodes()]
+            assert [light.pack().tolist() for light in a.lights] == \
+                [light.pack().tolist() for light in b.lights]
+        a, b = original.at(5), again.at(5)
+        np.testing.assert_array_equal(lx.render(a, next(iter(a.cameras.values())), 24, 18).color,
+                                      lx.render(b, next(iter(b.cameras.values())), 24, 18).color)
+
+
+def test_to_file_refuses_a_track_it_cannot_name(tmp_path):
+    scene, node, *_ = _little_scene()
+    node.name = None
+    with pytest.raises(lx.LuxelError, match=r"animation.tracks\[0\] .* by its name, and this "
+                                            r"node has none"):
+        scene.to_file(tmp_path / "s.yaml")
+    stray = lx.PointLight(position=(0, 1, 0))
+    scene = lx.Scene()
+    scene.animation = Animation(3, tracks=[Track(stray, "intensity", [(0, 1.0)])])
+    with pytest.raises(lx.LuxelError, match="the animated PointLight is not in the scene"):
+        scene.to_file(tmp_path / "s.yaml")
+    assert not (tmp_path / "s.yaml").exists()

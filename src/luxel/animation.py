@@ -530,3 +530,64 @@ def read_animation(doc, data, reader, scene):
 def _got(v):
     from .scene.io.errors import _got as got
     return got(v)
+
+
+def write_animation(animation, scene, writer):
+    """The ``animation:`` section of a scene file for ``animation`` (read_animation's
+    inverse: read back, it gives the same tracks), its targets named as the file that
+    ``writer`` (scene.io.writer) writes names them: the first camera ``camera.PROP``, the
+    others ``cameras.NAME.PROP``, lights by index, materials by the names the writer gives
+    them, nodes by their names; angles in degrees, each the shortest that reads back to
+    the same radians. LuxelError for a track whose target the file cannot name (a node
+    without a name of its own, an object the scene does not hold)."""
+    from .scene.io.writer import _exact_degrees, _stable_units
+
+    def unit(v):           # a unit vector that the reader's renormalisation keeps exact
+        return _stable_units(v, lambda w: np.array(
+            [_check.unit("", "", row) for row in w]))[0].tolist()
+
+    tracks = []
+    for i, track in enumerate(animation.tracks):
+        entry = {"target": f"{_target_path(track, scene, writer, i)}."
+                           f"{'fovy_degrees' if track.prop == 'fovy' else track.prop}"}
+        if track.interpolation != "linear":
+            entry["interpolation"] = track.interpolation
+        if track.axis is not None:
+            entry["axis"] = unit(track.axis)
+        if track.about is not None:
+            entry["about"] = track.about.tolist()
+        keys = []
+        for frame, value in zip(track.frames.tolist(), track.values):
+            if track.prop in ("rotate", "fovy"):
+                value = _exact_degrees(float(value[0]))
+            elif track.prop == "direction":
+                value = unit(value)
+            else:
+                value = value.tolist() if len(value) > 1 else float(value[0])
+            keys.append({"frame": int(frame) if frame.is_integer() else frame, "value": value})
+        entry["keys"] = keys
+        tracks.append(entry)
+    section = {"frames": animation.frames, "fps": animation.fps}
+    if tracks:
+        section["tracks"] = tracks
+    return section
+
+
+def _target_path(track, scene, writer, i):
+    obj, where = track.target, f"Scene.to_file: animation.tracks[{i}] ({track.label})"
+    if isinstance(obj, Camera):
+        names = [name for name, cam in scene.cameras.items() if cam is obj]
+        if names:
+            return "camera" if names[0] == next(iter(scene.cameras)) else f"cameras.{names[0]}"
+    elif isinstance(obj, Light):
+        found = [k for k, light in enumerate(scene.lights) if light is obj]
+        if found:
+            return f"lights[{found[0]}]"
+    elif isinstance(obj, Material):
+        return f"materials.{writer.material(obj)}"
+    elif isinstance(obj, Node) and id(obj) in writer.written:
+        if obj.name is None or writer.name_counts.get(str(obj.name)) != 1:
+            raise LuxelError(f"{where}: a file names an animated node by its name, and this "
+                             f"node has {'none' if obj.name is None else 'one another has'}")
+        return f"nodes.{obj.name}"
+    raise LuxelError(f"{where}: the animated {type(obj).__name__} is not in the scene")

@@ -152,11 +152,17 @@ class _Writer:
             nodes = [self.node(c, set()) for c in root.children]
         else:
             nodes = [self.node(root, set())]
+        animation = getattr(s, "animation", None)
+        if animation is not None:          # before the materials: it may name one more
+            from ...animation import write_animation
+            animation = write_animation(animation, s, self)
         if self.textures:
             doc["textures"] = {name: entry for name, entry in self.textures.values()}
         doc["materials"] = {name: entry for name, entry in self.materials.values()}
         doc["meshes"] = {name: entry for name, entry in self.meshes.values()}
         doc["nodes"] = nodes
+        if animation is not None:
+            doc["animation"] = animation
         return doc
 
     def camera(self, name, cam):
@@ -176,8 +182,10 @@ class _Writer:
     def material(self, m):
         if id(m) not in self.materials:
             name = f"material_{len(self.materials) + 1}"
-            self.materials[id(m)] = (name, self.fields(m, Material.FIELDS, _DEFAULT_MATERIAL,
-                                                       name))
+            entry = self.fields(m, Material.FIELDS, _DEFAULT_MATERIAL, name)
+            if m.ambient is m.diffuse:     # ka follows kd (also where a track animates kd)
+                entry.pop("ambient", None)
+            self.materials[id(m)] = (name, entry)
         return self.materials[id(m)][0]
 
     def fields(self, obj, fields, default=None, name=None):
