@@ -28,7 +28,7 @@ from luxel.raytrace.intersect import (inverse_direction, ray_box, ray_box_interv
                                       ray_sphere, ray_triangle)
 
 REPO = Path(__file__).resolve().parents[1]
-BUNNY = DATA / "bunny" / "bun_zipper_res2.ply"
+BUNNY = lx.data.path("bun_zipper_res2.ply")     # ships in luxel.data: never skipped
 DRAGON = DATA / "dragon" / "dragon_vrip.ply"
 INF = math.inf
 
@@ -581,7 +581,6 @@ def test_closest_hit_equals_brute_force(name):
     assert_matches_brute(bvh, brute, o, d, tmin, tmax)
 
 
-@pytest.mark.skipif(not BUNNY.is_file(), reason=f"the Stanford bunny is not at {BUNNY}")
 def test_closest_hit_equals_brute_force_bunny():
     m = lx.Mesh.load(BUNNY)
     bvh = B.build_bvh(m.positions, m.faces)
