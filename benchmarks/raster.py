@@ -114,11 +114,35 @@ FIRST_CALL = textwrap.dedent("""
 """)
 
 
-def first_call_seconds(cache_dir):
+# The first explain after a render of the same frame, in a fresh process: explain runs the
+# render's compiled kernels (illumination.NO_TERMS), so it should compile nothing more.
+FIRST_EXPLAIN = textwrap.dedent("""
+    import time
+    import luxel as lx
+    scene = lx.Scene()
+    scene.add(lx.primitives.sphere(), lx.Material())
+    scene.add_light(lx.PointLight(position=(2, 2, 2)))
+    camera = lx.Camera(eye=(0, 0, 4))
+    for renderer in ("raster", "raytrace"):
+        t = time.perf_counter()
+        lx.render(scene, camera, 64, 64, renderer=renderer)
+        rendered = time.perf_counter() - t
+        t = time.perf_counter()
+        lx.explain(scene, camera, 64, 64, renderer=renderer)
+        print(renderer, rendered, time.perf_counter() - t)
+""")
+
+
+def fresh_process(script, cache_dir):
+    """The lines a fresh Python process running ``script`` prints, Numba's cache in cache_dir."""
     env = dict(os.environ, NUMBA_CACHE_DIR=cache_dir)
-    out = subprocess.run([sys.executable, "-c", FIRST_CALL], env=env, capture_output=True,
+    out = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True,
                          text=True, check=True)
-    return float(out.stdout.strip().splitlines()[-1])
+    return out.stdout.strip().splitlines()
+
+
+def first_call_seconds(cache_dir):
+    return float(fresh_process(FIRST_CALL, cache_dir)[-1])
 
 
 def main():
@@ -154,6 +178,10 @@ def main():
         warm = first_call_seconds(cache)
     print(f"first call (import + first render of each mode, fresh process): "
           f"cold cache {cold:.1f} s, warm cache {warm:.2f} s")
+    with tempfile.TemporaryDirectory() as cache:
+        cells = [f"{name}: render {float(r):.1f} s, then explain {float(e):.2f} s"
+                 for name, r, e in map(str.split, fresh_process(FIRST_EXPLAIN, cache))]
+    print("first explain after a first render (cold cache, fresh process): " + " | ".join(cells))
 
 
 if __name__ == "__main__":
