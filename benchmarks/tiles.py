@@ -13,13 +13,14 @@ by a small render first, so no case pays for compiling them):
             PNG as it comes
   workersN  `luxel render --workers N`: a Dask LocalCluster of N worker processes renders the
             bands, the client encodes them in order
-Reported per case: wall time, the peak resident memory of the process that writes the PNG
-(ru_maxrss) and, with workers, of the largest worker (ru_maxrss of the children, read once
-the cluster has closed), and whether the PNG's pixels equal the first case's. Not a test:
+Reported per case: wall time, the peak resident memory (VmHWM) of the process that writes
+the PNG and, with workers, of the largest worker (asked just before the cluster closes),
+and whether the PNG's pixels equal the first case's. Not a test:
 the numbers depend on the machine and on what else runs on it (the load average is printed).
 """
 
 import argparse
+import hashlib
 import json
 import os
 import resource
@@ -32,10 +33,29 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
+def peak_rss():
+    """This process's peak resident memory in bytes: VmHWM, which (unlike ru_maxrss, which
+    keeps the forking parent's peak across exec) counts only this program's own memory."""
+    with open("/proc/self/status") as fh:
+        for line in fh:
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
 def child(case, scene, size, renderer, out):
     """Run one case in this process; print its figures as JSON."""
     from luxel import cli
+    from luxel import distributed as dd
 
+    workers = []
+    close = dd.close
+
+    def close_after_asking(client, cluster):         # each worker's peak, before it goes
+        workers.extend(client.run(peak_rss).values())
+        close(client, cluster)
+
+    dd.close = close_after_asking
     start = time.perf_counter()
     if case == "whole":
         import luxel as lx
@@ -50,14 +70,12 @@ def child(case, scene, size, renderer, out):
             args += ["--workers", case[len("workers"):]]
         cli.main(args, standalone_mode=False)
     seconds = time.perf_counter() - start
-    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
-    children = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-    print(json.dumps({"seconds": seconds, "client": own,
-                      "worker": children if case.startswith("workers") else None}))
+    print(json.dumps({"seconds": seconds, "client": peak_rss(),
+                      "worker": max(workers) if workers else None}))
 
 
 def _gb(n):
-    return "-" if n is None else f"{n / 2**30:.2f} GB"
+    return "-" if n is None else f"{n / 2**30:.2f} GiB"
 
 
 def main():
@@ -95,12 +113,11 @@ def main():
                 print(f"{case:<10} failed: {run.stderr.strip().splitlines()[-1:]}")
                 continue
             figures = json.loads(run.stdout.strip().splitlines()[-1])
-            with Image.open(out) as im:
-                pixels = np.asarray(im)
+            with Image.open(out) as im:               # a digest: this process stays small
+                digest = hashlib.sha256(np.asarray(im).tobytes()).hexdigest()
             same = "reference" if reference is None else \
-                ("identical" if np.array_equal(pixels, reference) else "DIFFERENT")
-            reference = pixels if reference is None else reference
-            del pixels
+                ("identical" if digest == reference else "DIFFERENT")
+            reference = digest if reference is None else reference
             os.unlink(out)
             print(f"{case:<10} {figures['seconds']:>8.1f} {_gb(figures['client']):>12} "
                   f"{_gb(figures['worker']):>12}  {same}", flush=True)
