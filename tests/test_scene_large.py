@@ -114,22 +114,25 @@ def test_an_array_that_is_not_a_value_is_left_to_yaml(tmp_path, monkeypatch, wra
 
 
 def test_a_large_inline_mesh_loads_quickly(tmp_path):
-    """The issue's 7.4 MB mesh took 12.5 s; now about 2 s on a machine at load 8 (the bound
-    leaves room for a busier one)."""
-    text = mesh_text(110_000, "flow")
-    assert len(text) > 5_000_000
+    """The issue's 7.4 MB mesh took 12.5 s; it asks for 7 MB in under 2 s. This 7.1 MB one
+    loads in 1.3-1.7 s on 2 cores at load 9-10; the bound is twice the issue's, for a
+    busier CI machine."""
+    text = mesh_text(117_000, "flow")
+    assert len(text) > 7_000_000
     start = time.perf_counter()
     scene = load(tmp_path, text)
     seconds = time.perf_counter() - start
-    assert scene.nodes()[0][0].mesh.triangle_count == 110_000
-    assert seconds < 10, seconds
+    assert scene.nodes()[0][0].mesh.triangle_count == 117_000
+    assert seconds < 4, seconds
 
 
 def test_a_large_file_with_an_unknown_key_is_refused_quickly(tmp_path):
-    rows = "".join(f"  - [{i}.5, 0.25, 0.125]\n" for i in range(300_000))
+    """The issue: a 10 MB file is rejected in under 5 s (here 1.3-1.5 s at load 9-10)."""
+    rows = "".join(f"  - [{i}.5, 0.25, 0.125]\n" for i in range(362_000))
+    assert len(rows) > 10_000_000
     start = time.perf_counter()
     assert error(tmp_path, "bogus:\n" + rows).startswith("1:1: bogus: unknown key 'bogus'")
-    assert time.perf_counter() - start < 10
+    assert time.perf_counter() - start < 5
 
 
 def test_size_limit(tmp_path, monkeypatch):
