@@ -4,10 +4,7 @@ Each light gets depth maps of the whole scene seen from it, rasterized by the sa
 pipeline as the image (both faces drawn: a ray tracer's surfaces are two-sided, so a
 back face occludes as well): an orthographic map along a directional light, fitted to
 the scene's bounding sphere; a perspective map down a spot light's axis over its cone;
-and a cube map (six 90° perspective maps) around a point light, each face cut down to the
-texels the scene's bounding sphere can cover (a light outside the scene sees it in a small
-part of the cube: the bunny lit from three radii away covers 3-4 % of its faces). A shaded
-point P is lit
+and a cube map (six 90° perspective maps) around a point light. A shaded point P is lit
 by that light when its own window depth in the light's map, less a bias, is at most the
 map's (``light_visibility``); else that light's diffuse and specular terms drop out of
 eq. (26) (its visibility factor is 0, as a blocked shadow ray's). With ``pcf`` the
@@ -47,8 +44,8 @@ MAX_SLOPE = 10.0      # tan θ is capped here (about 84°): grazing light adds n
 CUBE_FACES = (((1, 0, 0), (0, 1, 0)), ((-1, 0, 0), (0, 1, 0)), ((0, 1, 0), (0, 0, -1)),
               ((0, -1, 0), (0, 0, 1)), ((0, 0, 1), (0, 1, 0)), ((0, 0, -1), (0, 1, 0)))
 
-# params columns of a map: its projection, its world units per texel, its size in texels
-PERSPECTIVE, NEAR, FAR, TEXEL, WIDTH, HEIGHT = range(6)
+# params columns of a map
+PERSPECTIVE, NEAR, FAR, TEXEL = 0, 1, 2, 3
 
 
 def check_size(size):
@@ -70,11 +67,10 @@ def _up_for(direction):
     return (0.0, 1.0, 0.0) if abs(direction[1]) < 0.9 else (1.0, 0.0, 0.0)
 
 
-def _views(light, centre, radius, size):
+def _views(light, centre, radius):
     """[(view_projection, perspective, near, far, texel per unit distance (perspective) or
-    texel size (orthographic), width, height in texels)] of one packed light's maps of
-    ``size`` texels square: one map, or a point light's six cube faces, each cut to the
-    texels the scene can cover (None for a face that sees none of it)."""
+    texel size (orthographic) for a 1-texel map)] of one packed light: one map, or a point
+    light's six cube faces (None for a face that sees none of the scene)."""
     kind = int(light[LIGHT_TYPE])
     D = light[LIGHT_DIRECTION:LIGHT_DIRECTION + 3]
     if kind == DIRECTIONAL:
@@ -82,60 +78,18 @@ def _views(light, centre, radius, size):
         view = T.look_at(eye, centre, _up_for(D))
         near, far = 0.5 * radius, 3.5 * radius
         return [(T.orthographic(-radius, radius, -radius, radius, near, far) @ view, 0.0,
-                 near, far, 2.0 * radius / size, size, size)]
+                 near, far, 2.0 * radius)]
     Q = light[LIGHT_POSITION:LIGHT_POSITION + 3]
     reach = float(np.linalg.norm(centre - Q)) + radius
     near, far = max(reach - 2.0 * radius, 1e-3 * reach), 1.01 * reach
     if kind == POINT:
-        faces = []
-        for d, up in CUBE_FACES:
-            d, up = np.array(d, float), np.array(up, float)
-            crop = _face_sees(d, up, centre - Q, radius) and _crop(d, up, centre - Q, radius, size)
-            if not crop:
-                faces.append(None)
-                continue
-            C, width, height = crop
-            faces.append((C @ T.perspective(math.pi / 2, 1.0, near, far) @ T.look_at(Q, Q + d, up),
-                          1.0, near, far, 2.0 / size, width, height))
-        return faces
+        return [(T.perspective(math.pi / 2, 1.0, near, far) @ T.look_at(Q, Q + np.array(d), up),
+                 1.0, near, far, 2.0)
+                if _face_sees(np.array(d, float), np.array(up, float), centre - Q, radius)
+                else None for d, up in CUBE_FACES]
     fovy = min(2.0 * math.acos(min(max(light[LIGHT_SPOT_COS], -1.0), 1.0)) + 0.02, 3.0)
     return [(T.perspective(fovy, 1.0, near, far) @ T.look_at(Q, Q + D, _up_for(D)), 1.0,
-             near, far, 2.0 * math.tan(fovy / 2) / size, size, size)]
-
-
-def _crop(axis, up, centre, radius, size):
-    """The part of a 90° cube face (looking along ``axis``, ``up`` its y) of ``size`` texels
-    square that the sphere (``centre`` relative to the light, ``radius``) can cover → (C,
-    width, height): C the clip-space scale and shift that makes those texels, with a texel
-    more on each side (PCF's 3x3 reads them), the whole viewport of a width x height map —
-    the same texels as the whole face's map; None when it covers none.
-
-    A face's NDC x is p·s / p·axis (s = axis × up its x axis), which depends only on p's
-    part in the plane of axis and s; there the sphere is a disk of the same radius, and x
-    over it runs between the tangents from the light, at angles θ ± asin(r / d) from axis."""
-    side = np.cross(axis, up)
-    ranges = []
-    for e in (side, np.cross(side, axis)):
-        u, v = float(centre @ axis), float(centre @ e)
-        d = math.hypot(u, v)
-        lo = hi = 1.0
-        if d <= radius:  # the light is inside the sphere's shadow on this plane: all of it
-            lo = -1.0
-        else:
-            theta, alpha = math.atan2(v, u), math.asin(radius / d)
-            quarter = math.pi / 4
-            lo = math.tan(min(max(theta - alpha, -quarter), quarter))
-            hi = math.tan(min(max(theta + alpha, -quarter), quarter))
-        first = max(0, math.floor((lo + 1.0) / 2.0 * size) - 1)
-        last = min(size, math.ceil((hi + 1.0) / 2.0 * size) + 1)
-        if first >= last:
-            return None
-        ranges.append((first, last))
-    (x0, x1), (y0, y1) = ranges
-    sx, sy = (x1 - x0) / size, (y1 - y0) / size
-    cx, cy = (x0 + x1) / size - 1.0, (y0 + y1) / size - 1.0
-    C = np.array([[1 / sx, 0, 0, -cx / sx], [0, 1 / sy, 0, -cy / sy], [0, 0, 1, 0], [0, 0, 0, 1]])
-    return C, x1 - x0, y1 - y0
+             near, far, 2.0 * math.tan(fovy / 2))]
 
 
 def _face_sees(axis, up, centre, radius):
@@ -149,21 +103,20 @@ def _face_sees(axis, up, centre, radius):
 
 
 def shadow_maps(draw, size, filter_code, rasterize_depth):
-    """Every light's maps for the DrawList ``draw``, ``size`` texels square (a cube face:
-    the part of it the scene can cover) → the tuple the shading kernels take: (depth
-    float32 (M, height, width) window depth, 1.0 where nothing is seen, map m in its
-    first params[m, HEIGHT] rows and params[m, WIDTH] columns; view_projection float64
-    (M, 4, 4); params float64 (M, 6): perspective flag, near, far, texel (world units per
-    texel: per unit of distance for a perspective map), width, height; maps_of int64
-    (n_lights, 6), each light's map (column 0), or a point light's cube face k's map
-    (column k, CUBE_FACES' order), −1 for none; filter 0 none | 1 pcf).
+    """Every light's maps for the DrawList ``draw``, ``size`` texels square → the tuple
+    the shading kernels take: (depth float32 (M, size, size) window depth, 1.0 where
+    nothing is seen; view_projection float64 (M, 4, 4); params float64 (M, 4):
+    perspective flag, near, far, texel (world units per texel: per unit of distance for a
+    perspective map); maps_of int64 (n_lights, 6), each light's map (column 0), or a
+    point light's cube face k's map (column k, CUBE_FACES' order), −1 for none; filter
+    0 none | 1 pcf).
 
     rasterize_depth(view_projection, width, height) → depth float32 (H, W): the image's
     own rasterizer (pipeline.depth_only), so the maps are drawn as the image is."""
     lo, hi = draw.positions.min(axis=0), draw.positions.max(axis=0)
     centre = (lo + hi) / 2
     radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
-    views = [_views(light, centre, radius, size) for light in draw.lights]
+    views = [_views(light, centre, radius) for light in draw.lights]
     flat = [v for vs in views for v in vs if v is not None]
     maps_of = np.full((len(views), 6), -1, np.int64)
     m = 0
@@ -171,15 +124,13 @@ def shadow_maps(draw, size, filter_code, rasterize_depth):
         for k, v in enumerate(vs):
             if v is not None:
                 maps_of[light, k], m = m, m + 1
-    height = max((v[6] for v in flat), default=1)
-    depth = frame_buffers.empty((len(flat), height, max((v[5] for v in flat), default=1)),
-                                np.float32)
+    depth = frame_buffers.empty((len(flat), size, size), np.float32)
     matrices = np.empty((len(flat), 4, 4))
-    params = np.empty((len(flat), 6))
-    for m, (vp, perspective, near, far, texel, w, h) in enumerate(flat):
-        depth[m, :h, :w] = rasterize_depth(vp, w, h)
+    params = np.empty((len(flat), 4))
+    for m, (vp, perspective, near, far, texel) in enumerate(flat):
+        depth[m] = rasterize_depth(vp, size, size)
         matrices[m] = vp
-        params[m] = perspective, near, far, texel, w, h
+        params[m] = perspective, near, far, texel / size
     return depth, matrices, params, maps_of, filter_code
 
 
@@ -234,24 +185,24 @@ def light_visibility(shadow, light_index, light, P, N):
     else:
         dz_dd = 1.0 / (far - near)  # z_w = (d − n)/(f − n)
         texel = params[m, TEXEL]
-    width, height = int(params[m, WIDTH]), int(params[m, HEIGHT])
-    xw = (cx / w + 1.0) * 0.5 * width
-    yw = (cy / w + 1.0) * 0.5 * height
+    size = depth.shape[1]
+    xw = (cx / w + 1.0) * 0.5 * size
+    yw = (cy / w + 1.0) * 0.5 * size
     zw = (cz / w + 1.0) * 0.5
-    if not (0.0 <= xw < width and 0.0 <= yw < height) or zw >= 1.0:
+    if not (0.0 <= xw < size and 0.0 <= yw < size) or zw >= 1.0:
         return 1.0
     pcf = filter_code == PCF
     bias = texel * (BIAS_CONSTANT + (2.0 if pcf else 1.0) * BIAS_SLOPE * slope) * dz_dd
     z = np.float32(zw - bias)
-    i, row = int(xw), height - 1 - int(yw)
+    i, row = int(xw), size - 1 - int(yw)
     if not pcf:
         return 1.0 if z <= depth[m, row, i] else 0.0
     lit = 0
-    for r in range(max(row - 1, 0), min(row + 2, height)):
-        for k in range(max(i - 1, 0), min(i + 2, width)):
+    for r in range(max(row - 1, 0), min(row + 2, size)):
+        for k in range(max(i - 1, 0), min(i + 2, size)):
             if z <= depth[m, r, k]:
                 lit += 1
-    taps = (min(row + 2, height) - max(row - 1, 0)) * (min(i + 2, width) - max(i - 1, 0))
+    taps = (min(row + 2, size) - max(row - 1, 0)) * (min(i + 2, size) - max(i - 1, 0))
     return lit / taps
 
 
