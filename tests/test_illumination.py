@@ -78,7 +78,8 @@ def test_batch_matches_scalar_bit_for_bit_and_numpy(light_names, model, runs):
     lights = np.array([LIGHTS[name].pack() for name in light_names])
     ambient = np.array([0.3, 0.2, 0.1])
     base, extra = np.empty_like(P), np.empty_like(P)
-    il.illuminate_batch(P, N, V, rows, materials, lights, ambient, model, base, extra)
+    il.illuminate_batch(P, N, V, rows, materials, lights, ambient, model, base, extra,
+                        il.NO_TERMS)
     b_ref, e_ref = scalar_parts(P, N, V, rows, materials, lights, ambient, model)
     assert np.array_equal(base, b_ref) and np.array_equal(extra, e_ref)
     b_np, e_np = numpy_model(P, N, V, rows, materials, [LIGHTS[name] for name in light_names],

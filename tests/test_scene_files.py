@@ -355,7 +355,7 @@ ERRORS = [
     ("lights:\n  - type: point\n    intensity: 1\n",
      "2:5: lights[0]: missing required key 'position'"),
     ("lights:\n  - {position: [0, 0, 0]}\n",
-     "2:5: lights[0]: missing required key 'type' (point, directional, spot)"),
+     "2:5: lights[0]: missing required key 'type' (point, directional, spot, area)"),
     ("camera:\n  eye: [0, 0, 5]\n", "2:3: camera: missing required key 'target'"),
     # unknown choices
     ("lights:\n  - {type: pont, position: [0, 0, 0]}\n",

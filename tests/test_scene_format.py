@@ -51,9 +51,12 @@ BOUNDED = [(what, f) for what, cls in TYPES.items() for f in cls.FIELDS.values()
 @pytest.mark.parametrize("what, field", BOUNDED, ids=[f"{w} {f.key}" for w, f in BOUNDED])
 def test_each_bound_is_enforced_by_the_reader_and_the_constructor(tmp_path, what, field):
     cls = TYPES[what]
+    step = 1 if field.kind == "count" else 1e-9        # the nearest value beside the bound
     for op, bound in field.bounds.items():
-        outside = bound - 1e-9 if op in ("gt", "ge") else bound + 1e-9
-        inside = bound + 1e-9 if op in ("gt", "ge") else bound - 1e-9
+        outside = bound - step if op in ("gt", "ge") else bound + step
+        inside = bound + step if op in ("gt", "ge") else bound - step
+        if field.kind == "count" and op in ("ge", "le"):
+            inside = bound                             # a whole number: the bound itself
         if op in ("gt", "lt"):
             outside = bound                            # an open end refuses the bound itself
         path = tmp_path / "s.yaml"

@@ -13,6 +13,9 @@ whole-process wall time. The mapping, term by term:
 - point light: luxel's Ip/(kc + kl·d) is POV-Ray's colour·2/(1 + d/fade_distance) with
   fade_power 1, fade_distance kc/kl and colour Ip/(2·kc); with kl = kq = 0 there is no
   fade and the colour is Ip/kc.
+- area light: POV-Ray's `area_light` (shading from its centre, area_illumination off, as
+  luxel's), its n x n grid spanning (n - 1)/n of each edge, so that its points are luxel's
+  cell centres; `adaptive` deep enough to trace every one.
 - material: pigment = kd (times the texel), finish ambient = ka/kd (POV-Ray multiplies
   it by the pigment) with global ambient_light Ia, diffuse 1, phong ks phong_size n
   (POV-Ray's phong is (R·V)^n with R the mirrored view ray, the same term, not
@@ -68,9 +71,17 @@ def _light(light, shadows):
         colour = Ip / (2 * kc)
     else:
         raise ValueError(f"POV-Ray has no 1/(kc + kl d + kq d²) with kl and kq both > 0: {light!r}")
-    if type(light).__name__ != "PointLight":
-        raise ValueError(f"only point lights are translated, got {light!r}")
-    return (f"light_source {{ {_v(light.position)} color rgb {_v(colour)}{fade}"
+    kind = type(light).__name__
+    area = ""
+    if kind == "AreaLight" and light.samples > 1:
+        # luxel's n x n cell centres over edge u are POV-Ray's n points from one end to the
+        # other of u (n - 1)/n; adaptive deep enough that every point is traced (no jitter).
+        n = light.samples
+        area = (f" area_light {_v(light.u * (n - 1) / n)}, {_v(light.v * (n - 1) / n)}, {n}, {n}"
+                f" adaptive {math.ceil(math.log2(n - 1)) + 1 if n > 2 else 1}")
+    elif kind not in ("PointLight", "AreaLight"):
+        raise ValueError(f"only point and area lights are translated, got {light!r}")
+    return (f"light_source {{ {_v(light.position)} color rgb {_v(colour)}{fade}{area}"
             f"{'' if shadows else ' shadowless'} }}")
 
 

@@ -31,7 +31,8 @@ try:
     from .image import Frame
     from .render import render, render_bands
     from .scene.camera import Camera, OrthographicCamera
-    from .scene.lights import LIGHT_TYPES, DirectionalLight, Light, PointLight, SpotLight
+    from .scene.lights import (LIGHT_TYPES, AreaLight, DirectionalLight, Light, PointLight,
+                               SpotLight)
     from .scene.materials import Material
     from .scene.scene import DrawList, Node, Scene
     from .animation import Animation, Track
@@ -54,7 +55,7 @@ def show(scene, camera=None, width=640, height=480, **render_options):
 
 
 __all__ = [
-    "Animation", "Camera", "DirectionalLight", "DrawList", "Explanation", "Frame", "LIGHT_TYPES",
+    "Animation", "AreaLight", "Camera", "DirectionalLight", "DrawList", "Explanation", "Frame", "LIGHT_TYPES",
     "Light", "LightTerms", "LuxelError", "Material", "Mesh", "Node", "OrthographicCamera",
     "PointLight", "Scene", "SpotLight", "Texture", "Track", "data", "explain", "primitives",
     "render", "render_bands", "show", "transforms",

@@ -63,6 +63,16 @@ def number(owner, name, value, low=-math.inf, high=math.inf, low_open=False, hig
     return x
 
 
+def count(owner, name, value, **bounds):
+    """A whole number within ``bounds`` (`number`'s), as an int."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise LuxelError(f"{owner}: {name} must be a whole number, got {shown(value)}")
+    x = number(owner, name, value, **bounds)
+    if x != math.floor(x):
+        raise LuxelError(f"{owner}: {name} must be a whole number, got {shown(value)}")
+    return int(x)
+
+
 def unit(owner, name, value):
     """A non-zero 3-vector, normalised."""
     arr = vector(owner, name, value)

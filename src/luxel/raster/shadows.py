@@ -28,7 +28,7 @@ from numba import njit
 from .. import transforms as T
 from ..buffers import frame_buffers
 from ..errors import LuxelError
-from ..shading.illumination import (DIRECTIONAL, LIGHT_DIRECTION, LIGHT_POSITION,
+from ..shading.illumination import (AREA, DIRECTIONAL, LIGHT_DIRECTION, LIGHT_POSITION,
                                     LIGHT_SPOT_COS, LIGHT_TYPE, POINT)
 
 SHADOW_FILTERS = {"none": 0, "pcf": 1}
@@ -82,7 +82,7 @@ def _views(light, centre, radius):
     Q = light[LIGHT_POSITION:LIGHT_POSITION + 3]
     reach = float(np.linalg.norm(centre - Q)) + radius
     near, far = max(reach - 2.0 * radius, 1e-3 * reach), 1.01 * reach
-    if kind == POINT:
+    if kind == POINT or kind == AREA:  # (an area light: its centre's hard shadow)
         return [(T.perspective(math.pi / 2, 1.0, near, far) @ T.look_at(Q, Q + np.array(d), up),
                  1.0, near, far, 2.0)
                 if _face_sees(np.array(d, float), np.array(up, float), centre - Q, radius)
@@ -164,7 +164,7 @@ def light_visibility(shadow, light_index, light, P, N):
         if d == 0.0:
             return 1.0
         L = (tx / d, ty / d, tz / d)
-        m = maps_of[light_index, _cube_face(-tx, -ty, -tz) if kind == POINT else 0]
+        m = maps_of[light_index, _cube_face(-tx, -ty, -tz) if kind == POINT or kind == AREA else 0]
         if m < 0:  # a cube face that sees none of the scene
             return 1.0
     c = abs(N[0] * L[0] + N[1] * L[1] + N[2] * L[2])

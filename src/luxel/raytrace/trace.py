@@ -28,9 +28,10 @@ from ..shading.illumination import (LIGHT_POSITION, LIGHT_TERMS, LT_ATTENUATION,
                                     LT_N_DOT_L, LT_R_DOT_V, LT_SPECULAR, LT_VISIBLE, MAT_FILTER,
                                     MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE, MAT_TRANSPARENCY,
                                     MAT_UV, MAT_WRAP_S, MAT_WRAP_T, TERM_AMBIENT, TERM_DIFFUSE,
-                                    TERM_EMISSION, TERM_LIGHTS, TERM_SPECULAR, direct_light,
-                                    illuminate_parts, incidence, light_factors, material_uv,
-                                    modulate, term_rows, wants_terms)
+                                    TERM_EMISSION, TERM_LIGHTS, TERM_SPECULAR, area_point,
+                                    area_samples, direct_light, illuminate_parts, incidence,
+                                    light_factors, material_uv, modulate, point_incidence,
+                                    term_rows, wants_terms)
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, reflect, refract, sub
 from .borrow import borrow
@@ -277,16 +278,36 @@ def transmission(P, light, geometry, materials, textures, tmin, scratch, see_thr
                  opaque_triangles):
     """How much of ``light`` reaches P, per channel: 1 unblocked, 0 behind an opaque
     surface, and the product of the kt of every transparent surface crossed (shadow rays
-    are not bent, SPEC §6). The shadow ray is P + t L over tmin < t < the light's
-    distance less OFFSET * its magnitude (`_light_end`); it is one ray however many
-    surfaces it crosses: each crossing at t moves the start of the search to t (the
-    same surface gives the same t again, so it is not counted twice).
+    are not bent, SPEC §6), along the shadow ray P + t L, tmin < t < the light's distance
+    less OFFSET * its magnitude (`_light_end`). An area light's is the mean over its
+    n x n sample points (illumination.area_point) of each one's shadow ray: a soft shadow.
     opaque_triangles: every triangle's kt is 0 (then, without cut-out texels,
     `_through_spheres` answers the same faster)."""
     L, dist, factor = incidence(light, P)
     if factor == 0.0:
         return (0.0, 0.0, 0.0)
+    samples = area_samples(light)
     end = _light_end(light, dist)
+    r = g = b = 0.0
+    for k in range(samples):  # (one call site of the inlined walk)
+        if samples > 1:
+            Q = area_point(light, k)
+            L, dist, _ = point_incidence(Q, P, 1.0, 0.0, 0.0)
+            end = dist - OFFSET * max(abs(Q[0]), abs(Q[1]), abs(Q[2]))
+        s = _shadow_ray(P, L, tmin, end, geometry, materials, textures, scratch, see_through,
+                        opaque_triangles)
+        if samples == 1:
+            return s
+        r, g, b = r + s[0], g + s[1], b + s[2]
+    return (r / samples, g / samples, b / samples)
+
+
+@njit(cache=True, inline="always")
+def _shadow_ray(P, L, tmin, end, geometry, materials, textures, scratch, see_through,
+                opaque_triangles):
+    """`transmission` along one shadow ray P + t L, tmin < t < end: it is one ray however
+    many surfaces it crosses: each crossing at t moves the start of the search to t (the
+    same surface gives the same t again, so it is not counted twice)."""
     if opaque_triangles and not see_through:
         return _through_spheres(P, L, tmin, end, geometry, materials, scratch[0])
     light_left = (1.0, 1.0, 1.0)  # per channel

@@ -21,6 +21,7 @@ KINDS = {
     "unit": "3 numbers, not all 0 (normalised)",
     "colour": "3 numbers >= 0, or one grey level",
     "number": "a number",
+    "count": "a whole number",
     "triple": "3 numbers >= 0",
     "pair": "2 numbers",
     "pair_or_number": "2 numbers, or one for both",

@@ -1,4 +1,5 @@
-"""Light sources: point (with the notes' 1/(d + d0)), directional and spot (SPEC §3).
+"""Light sources: point (with the notes' 1/(d + d0)), directional and spot (SPEC §3), and
+area lights for the ray tracer's soft shadows.
 
 Each light packs into one float row whose first entry is its type code, so the
 kernels take any mix of lights as one array. ``LIGHT_TYPES`` maps the names scene
@@ -79,8 +80,8 @@ class PointLight(Light):
         return row
 
     def __repr__(self):
-        return (f"PointLight(position={tuple(self.position)}, intensity={tuple(self.intensity)}, "
-                f"attenuation={tuple(self.attenuation)})")
+        return (f"PointLight(position={tuple(self.position.tolist())}, intensity={tuple(self.intensity.tolist())}, "
+                f"attenuation={tuple(self.attenuation.tolist())})")
 
 
 class DirectionalLight(Light):
@@ -103,7 +104,7 @@ class DirectionalLight(Light):
         return row
 
     def __repr__(self):
-        return f"DirectionalLight(direction={tuple(self.direction)}, intensity={tuple(self.intensity)})"
+        return f"DirectionalLight(direction={tuple(self.direction.tolist())}, intensity={tuple(self.intensity.tolist())})"
 
 
 class SpotLight(PointLight):
@@ -143,11 +144,64 @@ class SpotLight(PointLight):
         return row
 
     def __repr__(self):
-        return (f"SpotLight(position={tuple(self.position)}, direction={tuple(self.direction)}, "
-                f"intensity={tuple(self.intensity)}, cutoff={self.cutoff:g}, exponent={self.exponent:g})")
+        return (f"SpotLight(position={tuple(self.position.tolist())}, direction={tuple(self.direction.tolist())}, "
+                f"intensity={tuple(self.intensity.tolist())}, cutoff={self.cutoff:g}, exponent={self.exponent:g})")
 
 
-LIGHT_TYPES = {"point": PointLight, "directional": DirectionalLight, "spot": SpotLight}
+class AreaLight(PointLight):
+    """A rectangle of light with centre ``position`` and edges ``u`` and ``v`` (world
+    vectors, each a whole side), for soft shadows in the ray tracer.
+
+    As POV-Ray's ``area_light`` (without ``area_illumination``), it lights a point as the
+    point light at its centre does, eq. (26) with 1/(d + d0) or ``attenuation``; only its
+    shadow is spread: the light's visibility from a point is the mean over ``samples`` x
+    ``samples`` points of the rectangle — the centres of a grid of cells, the ray tracer's
+    pixel strata — of each one's shadow ray. Half-lit points form the penumbra. The
+    rasterizer's shadow maps see it from its centre (a hard shadow).
+    """
+
+    kind = il.AREA
+    MAX_SAMPLES = 32  # 1024 shadow rays per light per hit
+
+    def __init__(self, position=(0.0, 0.0, 0.0), u=(1.0, 0.0, 0.0), v=(0.0, 0.0, 1.0),
+                 intensity=(1.0, 1.0, 1.0), samples=4, d0=1.0, attenuation=None):
+        super().__init__(position, intensity, d0, attenuation)
+        self.u = _check.vector("AreaLight", "u", u)
+        self.v = _check.vector("AreaLight", "v", v)
+        self.samples = _check.count("AreaLight", "samples", samples,
+                                    **AreaLight.FIELDS["samples"].check())
+
+    FIELDS = table(
+        __init__,
+        Field("position", "vector", "the rectangle's centre", required=True),
+        Field("u", "vector", "one edge of the rectangle (its whole length)"),
+        Field("v", "vector", "the other edge"),
+        PointLight.FIELDS["intensity"],
+        Field("samples", "count", "the shadow is sampled at samples x samples points",
+              {"ge": 1, "le": 32}),
+        PointLight.FIELDS["d0"],
+        PointLight.FIELDS["attenuation"])
+
+    def pack(self):
+        row = super().pack()
+        row[il.LIGHT_AREA_U:il.LIGHT_AREA_U + 3] = self.u
+        row[il.LIGHT_AREA_V:il.LIGHT_AREA_V + 3] = self.v
+        row[il.LIGHT_AREA_SAMPLES] = self.samples
+        return row
+
+    def sample_points(self):
+        """The (samples², 3) points its shadow rays go to (illumination.area_point)."""
+        row = self.pack()
+        return np.array([il.area_point(row, k) for k in range(self.samples ** 2)])
+
+    def __repr__(self):
+        return (f"AreaLight(position={tuple(self.position.tolist())}, u={tuple(self.u.tolist())}, v={tuple(self.v.tolist())}, "
+                f"intensity={tuple(self.intensity.tolist())}, samples={self.samples}, "
+                f"attenuation={tuple(self.attenuation.tolist())})")
+
+
+LIGHT_TYPES = {"point": PointLight, "directional": DirectionalLight, "spot": SpotLight,
+               "area": AreaLight}
 
 
 def pack_lights(lights):

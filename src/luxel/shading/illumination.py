@@ -33,18 +33,22 @@ MAT_IOR = 29           # index of refraction of the material's inside (η of eq.
 MATERIAL_SIZE = 30
 
 # Packed light row (float64[LIGHT_SIZE]).
-LIGHT_TYPE = 0          # one of POINT, DIRECTIONAL, SPOT
-LIGHT_POSITION = 1      # world position (3); point and spot
+LIGHT_TYPE = 0          # one of POINT, DIRECTIONAL, SPOT, AREA
+LIGHT_POSITION = 1      # world position (3); point, spot and area (its centre)
 LIGHT_DIRECTION = 4     # unit direction the light travels (3); directional and spot
 LIGHT_INTENSITY = 7     # Ip per channel (3)
 LIGHT_ATTENUATION = 10  # kc, kl, kq of 1 / (kc + kl d + kq d²) (3)
 LIGHT_SPOT_COS = 13     # cosine of the spot cut-off angle
 LIGHT_SPOT_EXPONENT = 14
-LIGHT_SIZE = 15
+LIGHT_AREA_U = 15       # an area light's edges (3 + 3), world vectors; centre at POSITION
+LIGHT_AREA_V = 18
+LIGHT_AREA_SAMPLES = 21  # n: its shadow is sampled at n x n points (area_point)
+LIGHT_SIZE = 22
 
 POINT = 0
 DIRECTIONAL = 1
 SPOT = 2
+AREA = 3  # shaded as the point light at its centre; only its shadow is spread (area_point)
 
 # Specular models, chosen at run time.
 SPECULAR_PHONG = 0
@@ -179,6 +183,25 @@ def incidence(light, P):
     return L, d, factor
 
 
+@njit(cache=True)
+def area_samples(light):
+    """How many points of a light its shadow is sampled at: n x n for an area light, else 1."""
+    return int(light[LIGHT_AREA_SAMPLES]) ** 2 if int(light[LIGHT_TYPE]) == AREA else 1
+
+
+@njit(cache=True)
+def area_point(light, k):
+    """Sample point k (0 <= k < n²) of an area light: the centre of cell (i, j) = divmod(k, n)
+    of an n x n grid over its rectangle, centre + ((j + ½)/n − ½) u + ((i + ½)/n − ½) v —
+    the strata of the ray tracer's pixel samples, without the jitter."""
+    n = int(light[LIGHT_AREA_SAMPLES])
+    i, j = divmod(k, n)
+    a, b = (j + 0.5) / n - 0.5, (i + 0.5) / n - 0.5
+    return (light[LIGHT_POSITION] + a * light[LIGHT_AREA_U] + b * light[LIGHT_AREA_V],
+            light[LIGHT_POSITION + 1] + a * light[LIGHT_AREA_U + 1] + b * light[LIGHT_AREA_V + 1],
+            light[LIGHT_POSITION + 2] + a * light[LIGHT_AREA_U + 2] + b * light[LIGHT_AREA_V + 2])
+
+
 @njit(cache=True, error_model="numpy")
 def _weights(N, L, V, factor, blinn):
     """What one light adds at one point, before the colours: (att · N·L, the specular
@@ -282,7 +305,7 @@ def modulate(texel, base, extra):
 @njit(cache=True, error_model="numpy")
 def _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor):
     """_weights for one light at every point of a batch. P, N, V: float64 (3, n);
-    outputs float64 (n,). Point and directional lights are vector loops; a spot
+    outputs float64 (n,). Point, area and directional lights are vector loops; a spot
     light goes through incidence point by point."""
     kind = int(light[LIGHT_TYPE])
     blinn = specular_model == SPECULAR_BLINN
@@ -290,7 +313,7 @@ def _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_f
     D = (light[LIGHT_DIRECTION], light[LIGHT_DIRECTION + 1], light[LIGHT_DIRECTION + 2])
     kc, kl, kq = light[LIGHT_ATTENUATION], light[LIGHT_ATTENUATION + 1], light[LIGHT_ATTENUATION + 2]
     n = P.shape[1]
-    if kind == POINT:
+    if kind == POINT or kind == AREA:  # (an area light shades as the point at its centre)
         for i in range(n):
             L, _, att = point_incidence(Q, (P[0, i], P[1, i], P[2, i]), kc, kl, kq)
             diffuse[i], specular[i], specular_factor[i] = _weights(

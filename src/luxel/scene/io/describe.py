@@ -63,6 +63,8 @@ def _fields_info(obj, fields, default=None):
             info[f.key] = math.degrees(value)
         elif f.kind == "number":
             info[f.key] = float(value)
+        elif f.kind == "count":
+            info[f.key] = int(value)
         else:
             info[f.key] = _plain_list(value)
     return info
@@ -195,6 +197,9 @@ def format_scene_info(info):
         if "cutoff_degrees" in light:
             cells.append(f"cutoff {_fmt(light['cutoff_degrees'])}°  "
                          f"exponent {_fmt(light['exponent'])}")
+        if "samples" in light:
+            cells.append(f"u {_vec(light['u'])}  v {_vec(light['v'])}  "
+                         f"{light['samples']}x{light['samples']} shadow samples")
         rows.append(cells)
     lines += _table(rows)
     if not lights:

@@ -128,8 +128,8 @@ _WrapModes = Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]
 _Filter = _named_choice("texture filter", tx.FILTERS)
 
 
-#: The pydantic type of each kind of field (`luxel.scene.fields.KINDS`) but "number",
-#: which is typed by its range.
+#: The pydantic type of each kind of field (`luxel.scene.fields.KINDS`) but "number" and
+#: "count", which are typed by their range.
 _KINDS = {"vector": _Vec3, "unit": _Vec3, "colour": _Colour, "triple": _seq(3, _num(ge=0)),
           "pair": _seq(2), "pair_or_number": _seq(2, scalar=True), "name": _Str,
           "wrap": _WrapModes, "filter": _Filter}
@@ -143,7 +143,9 @@ def _fields_model(title, fields, type_name=None, type_optional=False):
     if type_name is not None:
         model["type"] = (Literal[type_name], type_name if type_optional else ...)
     for f in fields.values():
-        kind = _num(**f.bounds) if f.kind == "number" else _KINDS[f.kind]
+        kind = (_num(**f.bounds) if f.kind == "number" else
+                Annotated[int, Strict(), Field(**f.bounds)] if f.kind == "count" else
+                _KINDS[f.kind])
         model[f.key] = (kind, ...) if f.required else (Optional[kind], None)
     return create_model(title, __base__=_Spec, **model)
 

@@ -94,6 +94,8 @@ def _value(obj, f, value):
         return _exact_degrees(value)
     if f.kind == "number":
         return float(value)
+    if f.kind == "count":
+        return int(value)
     if f.kind == "unit":
         return _stable_units(value, lambda w: np.array(
             [getattr(type(obj)(**{f.attr: row}), f.attr) for row in w]))[0].tolist()
