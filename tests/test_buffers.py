@@ -5,7 +5,7 @@ import gc
 import numpy as np
 
 import luxel as lx
-from luxel.buffers import ALIGN, SMALL, BufferPool, aligned_empty
+from luxel._numba.buffers import ALIGN, SMALL, BufferPool, aligned_empty
 
 SHAPE = (600, 700)  # int32: 1.6 MiB, above the pool's SMALL threshold
 

@@ -458,12 +458,12 @@ def test_real_process_broken_file_is_one_line(tmp_path):
 
 
 def test_compiled_tells_a_first_call_apart(tmp_path, monkeypatch):
-    """_jitcache.compiled: False for a cached kernel never compiled (its first call will
+    """jitcache.compiled: False for a cached kernel never compiled (its first call will
     compile: the CLI says so), True once it has machine code, in memory or on disk."""
     import importlib
     import sys
 
-    from luxel._jitcache import compiled
+    from luxel._numba.jitcache import compiled
 
     (tmp_path / "fresh_kernels.py").write_text(
         "from numba import njit\n\n@njit(cache=True)\ndef twice(x):\n    return 2 * x\n")
@@ -478,7 +478,7 @@ def test_compiled_tells_a_first_call_apart(tmp_path, monkeypatch):
 
 
 def test_first_run_hint_names_the_wait_only_when_kernels_must_compile(monkeypatch):
-    import luxel._jitcache as jitcache
+    import luxel._numba.jitcache as jitcache
 
     monkeypatch.setattr(jitcache, "compiled", lambda kernel: False)
     for renderer, seconds in (("raster", "15"), ("raytrace", "25")):

@@ -3,7 +3,7 @@
 import numpy as np
 from numba import njit
 
-from luxel.prefetch import prefetch, prefetch_corners
+from luxel._numba.prefetch import prefetch, prefetch_corners
 
 
 @njit(cache=True)

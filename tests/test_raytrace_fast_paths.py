@@ -16,7 +16,7 @@ from numba import njit
 
 import luxel as lx
 from luxel.raytrace import pipeline, trace
-from luxel.raytrace.borrow import borrow
+from luxel._numba.borrow import borrow
 from luxel.raytrace.bvh import STACK_SIZE
 from luxel.shading.textures import pack_textures
 

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from numba import njit, prange
 
-from luxel.raster.schedule import interleaved
+from luxel._numba.schedule import interleaved
 
 
 @njit(parallel=True)

@@ -1,4 +1,4 @@
-"""Start-up: the stale-kernel check (luxel._jitcache), and what `luxel render` loads."""
+"""Start-up: the stale-kernel check (luxel._numba.jitcache), and what `luxel render` loads."""
 
 import inspect
 import os
@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from luxel import _jitcache, cli
+from luxel import cli
+from luxel._numba import jitcache as _jitcache
 from luxel.image import image_format
 
 SRC = Path(__file__).resolve().parents[1] / "src"
@@ -140,7 +141,7 @@ def test_the_real_stamp_matches_the_installed_sources():
 def test_numba_imports_its_numpy_support_without_scipy_and_keeps_its_own_probe():
     code = textwrap.dedent("""\
         import sys
-        from luxel import _numba_init
+        from luxel._numba import startup as _numba_init
         _numba_init.import_arraymath_without_scipy()
         from numba.np import arraymath, linalg
         print("scipy.linalg" in sys.modules, arraymath._HAVE_BLAS,
@@ -157,7 +158,7 @@ def test_numba_imports_its_numpy_support_without_scipy_and_keeps_its_own_probe()
 def test_the_stand_in_probe_fails_without_scipy(monkeypatch):
     import importlib.util
 
-    from luxel import _numba_init
+    from luxel._numba import startup as _numba_init
 
     _numba_init._scipy_findable()
     monkeypatch.setattr(importlib.util, "find_spec", lambda name: None)

@@ -25,7 +25,7 @@ import pytest
 from PIL import Image
 
 import luxel as lx
-from luxel import _jitcache
+from luxel._numba import jitcache as _jitcache
 from luxel.view import protocol as P
 from luxel.view import server as view_server
 from luxel.view import session as S

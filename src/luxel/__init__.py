@@ -13,7 +13,7 @@ illumination model (§3), flat / Gouraud / Phong shading (§4).
 
 import gc as _gc
 
-from ._jitcache import invalidate_stale_kernels
+from ._numba.jitcache import invalidate_stale_kernels
 
 invalidate_stale_kernels()  # before any kernel runs: Numba loads cached code lazily
 

@@ -389,7 +389,7 @@ def _first_run_hint(renderer, shading, seconds=None):
     """' (first run: compiling, ~N s)' when the kernels this render needs are not compiled
     yet, else '' (a first render waits 13-25 s on Numba, with nothing else to show for it).
     seconds: how long to announce (default: one render's compile, as the README gives it)."""
-    from ._jitcache import compiled
+    from ._numba.jitcache import compiled
 
     if renderer == "raster":
         from .raster.edges import draw_edges

@@ -81,7 +81,7 @@ def _warm_task(scene, frame, camera, label, srgb, options, full):
     shading kernel had to be compiled, the pixels when ``full``)."""
     import socket
 
-    from . import _jitcache
+    from ._numba import jitcache as _jitcache
     from .animation import render_frame
     from .raster.shade import SHADERS, SHADING_MODES
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .buffers import frame_buffers
+from ._numba.buffers import frame_buffers
 from .errors import LuxelError
 from .image import Frame, figure_pixels, save_image
 from .raster import shadows as shadow_maps

@@ -12,7 +12,7 @@ tracer traces each row's rays as in the whole frame."""
 import numpy as np
 
 from . import _check
-from ._numba_init import import_arraymath_without_scipy
+from ._numba.startup import import_arraymath_without_scipy
 from .errors import LuxelError
 from .image import Frame
 from .raster.pipeline import SPECULAR_MODELS, raster_bands
@@ -302,7 +302,7 @@ def _checked(scene, camera, width, height, shading, specular, cull_backfaces, re
     if not isinstance(renderer, str) or renderer not in RENDERERS:
         raise LuxelError(f"render: unknown renderer {renderer!r}; choose one of "
                          + ", ".join(repr(r) for r in RENDERERS))
-    import_arraymath_without_scipy()  # before the first kernel loads (see _numba_init)
+    import_arraymath_without_scipy()  # before the first kernel loads (see _numba.startup)
     check_memory(width, height, renderer, samples if isinstance(samples, int) else 1,
                  rows=rows)
     draw = job["draw"] = scene.flatten()

@@ -16,12 +16,12 @@ import numpy as np
 from numba import njit, prange
 
 from .. import transforms as T
-from ..buffers import frame_buffers
+from .._numba.buffers import frame_buffers
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles,
                         nearest_samples, rasterize_tiles, sample_offsets, setup_triangles)
-from .schedule import interleaved
+from .._numba.schedule import interleaved
 from .edges import draw_edges
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
 from .shadows import shadow_maps

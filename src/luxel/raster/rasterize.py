@@ -25,7 +25,7 @@ face and the pixel (``perspective_barycentrics``), so the fragment buffer stays 
 import numpy as np
 from numba import njit, prange
 
-from ..prefetch import AHEAD, prefetch, prefetch_corners
+from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
 

@@ -24,7 +24,7 @@ material keeps the single clamped sum (extra = 0).
 import numpy as np
 from numba import njit, prange
 
-from ..prefetch import AHEAD, prefetch, prefetch_corners
+from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
 from ..scene.scene import VERTEX_NORMAL, VERTEX_POSITION, VERTEX_UV
 from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, LT_SPECULAR,
                                     MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,

@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from .. import transforms as T
-from ..buffers import frame_buffers
+from .._numba.buffers import frame_buffers
 from ..errors import LuxelError
 from ..shading.illumination import (AREA, DIRECTIONAL, LIGHT_DIRECTION, LIGHT_POSITION,
                                     LIGHT_SPOT_COS, LIGHT_TYPE, POINT)

@@ -34,7 +34,7 @@ from ..shading.illumination import (LIGHT_POSITION, LIGHT_TERMS, LT_ATTENUATION,
                                     term_rows, wants_terms)
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, reflect, refract, sub
-from .borrow import borrow
+from .._numba.borrow import borrow
 from .bvh import STACK_SIZE, any_hit_stack, closest_hit_stack
 from .intersect import ray_sphere
 from .shapes import (SHAPE_MATERIAL, checker_colour, has_checker, intersect_shape, shape_face_id,

@@ -10,7 +10,7 @@ import numpy as np
 
 from .. import _check
 from .. import transforms as T
-from ..buffers import aligned_empty
+from .._numba.buffers import aligned_empty
 from ..errors import LuxelError
 from ..geometry import Mesh
 from ..geometry.mesh import concatenate

@@ -24,8 +24,8 @@ import hashlib
 import os
 from pathlib import Path
 
-PACKAGE = Path(__file__).resolve().parent
-PACKAGE_PATH = os.path.dirname(os.path.abspath(__file__))  # as imported: Numba's view of it
+PACKAGE = Path(__file__).resolve().parents[1]  # luxel/, this module being luxel/_numba/
+PACKAGE_PATH = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # as imported: Numba's view of it
 STAMP = PACKAGE / "__pycache__" / "luxel-kernels.stamp"
 
 
