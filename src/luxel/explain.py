@@ -177,7 +177,7 @@ def explain(scene, camera, width=640, height=480, shading="phong", specular="pho
     n_lights = len(scene.lights)
     rows = il.term_rows(n_lights)
     if renderer == "raytrace":
-        from .raytrace.trace import path_rows
+        from .raytrace.terms import path_rows
         rows = path_rows(n_lights)
     terms = frame_buffers.empty((job["height"], job["width"], rows), np.float32)
     frame = run_job(job, terms)

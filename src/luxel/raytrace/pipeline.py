@@ -13,6 +13,7 @@ import numpy as np
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
 from .bvh import build_bvh
+from .records import Geometry, RayCamera, TraceOptions
 from .shapes import SHAPE_SIZE, pack_box, pack_plane
 from .trace import render_rows
 
@@ -66,11 +67,10 @@ def _analytic_box(node, M, material, face_id):
 
 
 def prepare_geometry(draw, analytic):
-    """The geometry tuple trace.py reads: BVH arrays over the triangles, the meshes'
-    vertex attributes, the faces (with material and flat flag), the analytic spheres
-    (centre (S, 3), radius (S,), material (S,), frame (S, 9) local→world rotation,
-    row-major) and the other analytic shapes (K, SHAPE_SIZE) (shapes.py) — and face_ids,
-    the DrawList face of each face id the tracer reports. Infinite planes are always
+    """The records.Geometry trace.py reads: BVH arrays over the triangles, the meshes'
+    vertex attributes, the faces (with material and flat flag), the analytic spheres and
+    the other analytic shapes (shapes.py) — and face_ids, the DrawList face of each face
+    id the tracer reports. Infinite planes are always
     exact (they have no triangles to trace); spheres and boxes when ``analytic``."""
     keep = np.ones(len(draw.faces), bool)
     centres, radii, materials, frames, shapes, shape_faces = [], [], [], [], [], []
@@ -104,7 +104,7 @@ def prepare_geometry(draw, analytic):
     mapped = np.zeros(n_faces + sum(len(f) for f in shape_faces), np.int32)
     mapped[:len(face_ids)] = face_ids
     mapped[n_faces:] = np.concatenate(shape_faces) if shape_faces else []
-    return (*bvh, draw.positions, draw.normals, draw.uvs, draw.faces[face_ids],
+    return Geometry(*bvh, draw.positions, draw.normals, draw.uvs, draw.faces[face_ids],
             draw.face_material[face_ids], draw.face_flat[face_ids],
             np.array(centres, np.float64).reshape(-1, 3), np.array(radii, np.float64),
             np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9),
@@ -124,7 +124,7 @@ def cached_geometry(draw, analytic):
     if hit is not None and hit[0][0]() is draw.positions and hit[0][1]() is draw.faces:
         return hit[1]
     geometry, face_ids = prepare_geometry(draw, analytic)
-    prepared = (geometry, face_ids, np.unique(geometry[10]))
+    prepared = (geometry, face_ids, np.unique(geometry.face_material))
     if len(_PREPARED) >= 4:
         _PREPARED.pop(next(iter(_PREPARED)))
     _PREPARED[key] = ((weakref.ref(draw.positions), weakref.ref(draw.faces)), prepared)
@@ -132,7 +132,7 @@ def cached_geometry(draw, analytic):
 
 
 def camera_rays(camera, width, height):
-    """float64[17]: what trace.primary_ray needs (see there) for this camera and image."""
+    """The records.RayCamera trace.primary_ray needs for this camera and image."""
     V = camera.view_matrix()
     right, up, back = V[0, :3], V[1, :3], V[2, :3]
     aspect = width / height
@@ -141,15 +141,16 @@ def camera_rays(camera, width, height):
     else:
         t = math.tan(camera.fovy / 2.0)
         half = (t * aspect, t)
-    return np.concatenate([camera.eye, right, up, -back, [1.0 if camera.orthographic else 0.0],
-                           half, [camera.near, camera.far]])
+    return RayCamera(*(tuple(float(x) for x in v) for v in (camera.eye, right, up, -back)),
+                     bool(camera.orthographic), float(half[0]), float(half[1]),
+                     float(camera.near), float(camera.far))
 
 
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
                     samples=1, shadows=True, fresnel=False, analytic=True, progress=None,
                     terms=None, rows=None):
     """Trace the scene → (color float32 (H, W, 3), depth float32 (H, W), face_id int32 (H, W)).
-    terms: None, or float32 (H, W, trace.path_rows(n_lights)) for lx.explain (samples 1).
+    terms: None, or float32 (H, W, terms.path_rows(n_lights)) for lx.explain (samples 1).
     rows = (first, end): only image rows [first, end) of the frame (each pixel's rays are
     the whole frame's, so they are those rows' bits), None: all of them."""
     geometry, face_ids, triangle_materials = cached_geometry(draw, analytic)
@@ -159,13 +160,13 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
         spread, width0 = 0.0, camera.height / height
     else:
         spread, width0 = 2.0 * math.tan(camera.fovy / 2.0) / height, 0.0
-    # Two facts that let shadow rays take shortcuts (trace.transmission): no texel can be
+    # Two facts that let shadow rays take shortcuts (shadows.transmission): no texel can be
     # cut out, and no triangle lets light through.
     see_through = bool(has_alpha.any())
     kt = draw.materials[:, MAT_TRANSPARENCY:MAT_TRANSPARENCY + 3]
     opaque_triangles = not (kt[triangle_materials] != 0.0).any()
-    options = (int(max_depth), int(specular_model), bool(shadows), bool(fresnel), spread, width0,
-               see_through, bool(opaque_triangles))
+    options = TraceOptions(int(max_depth), int(specular_model), bool(shadows), bool(fresnel),
+                           float(spread), float(width0), see_through, bool(opaque_triangles))
     first, end = (0, height) if rows is None else rows
     color = np.zeros((end - first, width, 3), np.float32)
     depth = np.ones((end - first, width), np.float32)

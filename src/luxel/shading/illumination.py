@@ -184,8 +184,9 @@ def incidence(light, P):
 
 
 @njit(cache=True)
-def area_samples(light):
-    """How many points of a light its shadow is sampled at: n x n for an area light, else 1."""
+def shadow_rays(light):
+    """How many shadow rays a light's visibility is the mean of: n x n (the points
+    area_point gives) for an area light of ``samples: n``, else 1."""
     return int(light[LIGHT_AREA_SAMPLES]) ** 2 if int(light[LIGHT_TYPE]) == AREA else 1
 
 
