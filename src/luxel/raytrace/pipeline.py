@@ -13,7 +13,7 @@ import numpy as np
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
 from .bvh import build_bvh
-from .records import Geometry, RayCamera, TraceOptions
+from .records import Geometry, TraceOptions
 from .shapes import SHAPE_SIZE, pack_box, pack_plane
 from .trace import render_rows
 
@@ -132,7 +132,7 @@ def cached_geometry(draw, analytic):
 
 
 def camera_rays(camera, width, height):
-    """The records.RayCamera trace.primary_ray needs for this camera and image."""
+    """float64 (records.CAMERA_SIZE,): what trace.primary_ray needs of this camera and image."""
     V = camera.view_matrix()
     right, up, back = V[0, :3], V[1, :3], V[2, :3]
     aspect = width / height
@@ -141,9 +141,8 @@ def camera_rays(camera, width, height):
     else:
         t = math.tan(camera.fovy / 2.0)
         half = (t * aspect, t)
-    return RayCamera(*(tuple(float(x) for x in v) for v in (camera.eye, right, up, -back)),
-                     bool(camera.orthographic), float(half[0]), float(half[1]),
-                     float(camera.near), float(camera.far))
+    return np.concatenate([camera.eye, right, up, -back, [1.0 if camera.orthographic else 0.0],
+                           half, [camera.near, camera.far]])  # at records.CAMERA_* offsets
 
 
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,

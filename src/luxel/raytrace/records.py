@@ -3,7 +3,7 @@ plain tuple it is, so naming the fields costs nothing at run time).
 
     Geometry     what rays can hit: the BVH over the triangles, the meshes' vertex
                  attributes and faces, the analytic spheres and shapes (pipeline.py)
-    RayCamera    what primary_ray needs of the camera and image (pipeline.camera_rays)
+    CAMERA_*     offsets of what primary_ray needs of the camera (pipeline.camera_rays)
     TraceOptions how to trace: depth, specular model, shadows, ray cones, shortcuts
 """
 
@@ -35,19 +35,15 @@ class Geometry(NamedTuple):
     shapes: np.ndarray           # float64 (K, shapes.SHAPE_SIZE): planes and boxes
 
 
-class RayCamera(NamedTuple):
-    """The camera as primary rays see it (world space). half_width, half_height: the
-    image plane's half extents at unit distance (tan(fovy/2)·aspect, tan(fovy/2)), or
-    an orthographic camera's half width and height."""
-    eye: tuple
-    right: tuple
-    up: tuple
-    forward: tuple
-    orthographic: bool
-    half_width: float
-    half_height: float
-    near: float
-    far: float
+# The camera as primary rays see it (pipeline.camera_rays): float64 (CAMERA_SIZE,), world
+# space, read at these offsets (an array, not a record: a parallel loop's arguments cannot
+# hold nested tuples). HALF: the image plane's half extents at unit distance
+# (tan(fovy/2)·aspect, tan(fovy/2)), or an orthographic camera's half width and height.
+CAMERA_EYE, CAMERA_RIGHT, CAMERA_UP, CAMERA_FORWARD = 0, 3, 6, 9  # 3 each
+CAMERA_ORTHOGRAPHIC = 12  # 1.0 or 0.0
+CAMERA_HALF = 13          # 2
+CAMERA_NEAR, CAMERA_FAR = 15, 16
+CAMERA_SIZE = 17
 
 
 class TraceOptions(NamedTuple):

@@ -34,7 +34,8 @@ from .._numba.borrow import borrow
 from .bvh import STACK_SIZE
 from .hits import MISS, SHAPE, SPHERE, TRIANGLE, footprint, hit_point, surface, surface_uv, \
     visible_hit
-from .records import TraceOptions
+from .records import (CAMERA_EYE, CAMERA_FAR, CAMERA_FORWARD, CAMERA_HALF, CAMERA_NEAR,
+                      CAMERA_ORTHOGRAPHIC, CAMERA_RIGHT, CAMERA_UP, TraceOptions)
 from .shadows import OFFSET, transmission
 from .shapes import checker_colour, has_checker, shape_face_id
 from .terms import (PATH_LOCAL, PATH_REFLECTED, PATH_REFRACTED, add_to_path, branch_of,
@@ -209,18 +210,25 @@ def _jitter(x, y, k):
 @njit(cache=True)
 def primary_ray(camera, sx, sy, width, height):
     """The ray through window point (sx, sy) (y up) of the same camera the rasterizer uses
-    (camera: records.RayCamera) → (origin, direction, tmin, tmax). A perspective ray's
-    direction has unit length along forward, so t is eye-space depth and [near, far]
-    clips exactly as the rasterizer's planes do."""
-    ex = (2.0 * sx / width - 1.0) * camera.half_width
-    ey = (2.0 * sy / height - 1.0) * camera.half_height
-    e, r, u, f = camera.eye, camera.right, camera.up, camera.forward
-    if camera.orthographic:  # parallel rays from the image plane's point
+    (camera: float64 (CAMERA_SIZE,), read at the records.CAMERA_* offsets) → (origin,
+    direction, tmin, tmax). A perspective ray's direction has unit length along forward,
+    so t is eye-space depth and [near, far] clips exactly as the rasterizer's planes do."""
+    ex = (2.0 * sx / width - 1.0) * camera[CAMERA_HALF]
+    ey = (2.0 * sy / height - 1.0) * camera[CAMERA_HALF + 1]
+    e, r, u, f = (_vector(camera, CAMERA_EYE), _vector(camera, CAMERA_RIGHT),
+                  _vector(camera, CAMERA_UP), _vector(camera, CAMERA_FORWARD))
+    near, far = camera[CAMERA_NEAR], camera[CAMERA_FAR]
+    if camera[CAMERA_ORTHOGRAPHIC] != 0.0:  # parallel rays from the image plane's point
         o = (e[0] + ex * r[0] + ey * u[0], e[1] + ex * r[1] + ey * u[1],
              e[2] + ex * r[2] + ey * u[2])
-        return o, f, camera.near, camera.far
+        return o, f, near, far
     d = (f[0] + ex * r[0] + ey * u[0], f[1] + ex * r[1] + ey * u[1], f[2] + ex * r[2] + ey * u[2])
-    return e, d, camera.near, camera.far
+    return e, d, near, far
+
+
+@njit(cache=True)
+def _vector(a, k):
+    return (a[k], a[k + 1], a[k + 2])
 
 
 @njit(cache=True, parallel=True)
