@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import LuxelError
-from .image import atomic_path, atomic_write, image_format, save_image
+from .atomic import atomic_path, atomic_write
+from .image import image_format, save_image
 
 VIDEO_FORMATS = (".mp4", ".gif")
 _PATTERN = re.compile(r"%0?(\d*)d")

@@ -41,12 +41,17 @@ def _fmt(v):
     return "(" + ", ".join(f"{x:g}" for x in a.ravel()) + ")"
 
 
+def _floats(fn, name, value, what):
+    """``value`` as a float64 array, or LuxelError: `fn`'s `name` must be `what`."""
+    try:
+        return np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise LuxelError(f"{fn}: {name} must be {what}, got {value!r}") from None
+
+
 def _scalar(fn, name, value):
     """A finite float, or LuxelError naming `fn` and `name`."""
-    try:
-        x = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise LuxelError(f"{fn}: {name} must be a number, got {value!r}") from None
+    x = _floats(fn, name, value, "a number")
     if x.ndim != 0:
         raise LuxelError(f"{fn}: {name} must be a number, got shape {x.shape}")
     if not np.isfinite(x):
@@ -56,10 +61,7 @@ def _scalar(fn, name, value):
 
 def _vector(fn, name, value, n):
     """A finite float64 vector of length n, or LuxelError."""
-    try:
-        v = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise LuxelError(f"{fn}: {name} must be {n} numbers, got {value!r}") from None
+    v = _floats(fn, name, value, f"{n} numbers")
     if v.shape != (n,):
         raise LuxelError(f"{fn}: {name} must have shape ({n},), got {v.shape}")
     if not np.isfinite(v).all():
@@ -69,10 +71,7 @@ def _vector(fn, name, value, n):
 
 def _matrix(fn, name, value, sizes=(3, 4)):
     """A finite square float64 matrix whose size is in `sizes`, or LuxelError."""
-    try:
-        m = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise LuxelError(f"{fn}: {name} must be a matrix, got {value!r}") from None
+    m = _floats(fn, name, value, "a matrix")
     if m.ndim != 2 or m.shape[0] != m.shape[1] or m.shape[0] not in sizes:
         want = " or ".join(f"{n}x{n}" for n in sizes)
         raise LuxelError(f"{fn}: {name} must be {want}, got shape {m.shape}")

@@ -105,17 +105,20 @@ class Options(_Message):
     edges: Optional[bool] = None
 
 
-class SetLight(_Message):
-    type: Literal["light"]
+class _Edit(_Message):
+    """An edit of the scene's ``index``-th light or material: the fields given change."""
     index: Index
+
+
+class SetLight(_Edit):
+    type: Literal["light"]
     on: Optional[bool] = None
     position: Optional[Vector] = None
     direction: Optional[Vector] = None
 
 
-class SetMaterial(_Message):
+class SetMaterial(_Edit):
     type: Literal["material"]
-    index: Index
     ka: Optional[Colour] = None
     kd: Optional[Colour] = None
     ks: Optional[Colour] = None

@@ -391,7 +391,7 @@ def load_scene(path, scene_type=None, max_bytes=None):
     reader = _Reader(doc, spec, Path(os.path.abspath(file)).parent)
     scene = reader.scene(scene_type)
     if spec.animation is not None:
-        from ...animation import read_animation
+        from .animation import read_animation
         scene.animation = read_animation(doc, data["animation"], reader, scene)
     return scene
 

@@ -14,7 +14,7 @@ import yaml
 from ... import data
 from ...errors import LuxelError
 from ...geometry import Mesh
-from ...image import atomic_write
+from ...atomic import atomic_write
 from ...shading.textures import Texture
 from ..lights import LIGHT_TYPES
 from ..materials import Material
@@ -156,7 +156,7 @@ class _Writer:
             nodes = [self.node(root, set())]
         animation = getattr(s, "animation", None)
         if animation is not None:          # before the materials: it may name one more
-            from ...animation import write_animation
+            from .animation import write_animation
             animation = write_animation(animation, s, self)
         if self.textures:
             doc["textures"] = {name: entry for name, entry in self.textures.values()}
