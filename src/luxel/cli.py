@@ -56,10 +56,10 @@ def _tune_collector():
 
     Every object that exists now (what numpy, Numba and pydantic made at import) and,
     once, at exit every object left then is frozen: the collector never scans them
-    again — CPython's final collections over them took a few tenths of a second at exit.
-    The first generation collects after GC_THRESHOLD0 allocations instead of 700: a
-    first run, while Numba compiles, then spends ~0.8 s instead of ~1.4 s in the
-    collector for ~5 MB more peak memory. Objects are still freed by reference counting,
+    again (CPython's final collections over them are wasted at exit). The first
+    generation collects after GC_THRESHOLD0 allocations instead of 700: a first run,
+    while Numba compiles, spends much less time in the collector for a little more peak
+    memory (docs/performance.md). Objects are still freed by reference counting,
     atexit handlers still run, and the system takes back the memory of any cycles left."""
     gc.freeze()
     gc.set_threshold(GC_THRESHOLD0, *gc.get_threshold()[1:])
@@ -160,8 +160,8 @@ def main():
 
 def run():
     """The ``luxel`` program (the script, ``python -m luxel``): ``main``, and then the process
-    ends at once with main's exit status. Python's own shutdown would spend ~20 ms more
-    tearing down the modules and objects of numpy, Numba and pydantic, memory the system
+    ends at once with main's exit status. Python's own shutdown would spend more time
+    (docs/performance.md) tearing down the modules and objects of numpy, Numba and pydantic, memory the system
     takes back anyway; what of it can be seen still happens: the atexit handlers run and
     stdout and stderr are flushed. (``main`` itself still raises SystemExit, for callers
     that embed it; an exception other than SystemExit, or a Python thread still running,

@@ -187,7 +187,8 @@ def explain(scene, camera, width=640, height=480, shading="phong", specular="pho
 def _explanation(scene, job, frame, terms):
     """The Explanation of one run: views into its terms array, the sums over lights too
     (the kernels add them up as they store the terms). No copies and no passes over the
-    frame here: at 1920x1080 each pass over the strided views cost about a render."""
+    frame here: a pass over the strided views costs about as much as a render
+    (docs/performance.md)."""
     n = len(scene.lights)
     raytrace = job["renderer"] == "raytrace"
     shadow_mapped = not raytrace and job.get("shadow_maps") is not None

@@ -256,7 +256,7 @@ def image_format(suffix):
     """Pillow's format name for a file extension (".png" -> "PNG"), or None when no
     installed plugin writes it. Loads only Pillow's common plugins (PNG, JPEG, BMP, GIF,
     PPM) unless the extension is another one, as ``Image.save`` does itself: importing
-    every plugin costs tens of milliseconds of start-up."""
+    every plugin slows start-up (docs/performance.md)."""
     ext = suffix.lower()
     Image.preinit()
     if ext not in Image.EXTENSION:

@@ -199,7 +199,7 @@ def rotate(angle, axis, about=None):
 
 def _cross(a, b):
     """a x b of two 3-vectors: np.cross's products, without its general-axis set-up
-    (30 µs of each frame's look-at)."""
+    (most of a look-at's time: docs/performance.md)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 

@@ -4,8 +4,8 @@ Every time compiled Numba code passes an array to a function it does not inline,
 callee increments and later decrements the array's reference count — an atomic
 read-modify-write on memory that both threads share. The tracer's per-ray helpers take
 the scene's ~25 arrays (the geometry tuple, materials, lights, textures), so a pixel
-of the glass-sphere scene spent about a quarter of its time in those atomics
-(``NRT_incref`` / ``NRT_decref`` in a ``perf`` profile).
+of the glass-sphere scene spent much of its time in those atomics (``NRT_incref`` /
+``NRT_decref`` in a ``perf`` profile: docs/performance.md).
 
 ``borrow(x)`` returns the same arrays (an array, or a tuple of arrays and scalars,
 nested) as *views without an owner* (a null meminfo): the same data, shape and strides,

@@ -2,8 +2,8 @@
 
 A 1920x1080 frame needs about 50 MB of buffers (colour, depth, face, coverage), and a
 big mesh as much again for its per-vertex and per-triangle tables. Memory that is new
-to the process costs a page fault and the kernel's zeroing on first touch: measured
-here at about 6 ms per 50 MB even with huge pages, as long as the rest of a small frame.
+to the process costs a page fault and the kernel's zeroing on first touch, even with huge pages: as
+long as the rest of a small frame (docs/performance.md).
 So, as a GL driver keeps its framebuffers, ``frame_buffers`` keeps the arrays of earlier
 renders and hands one out again once nothing outside the pool refers to it any more
 (its Frame, and every view of it, has been dropped). A Frame the caller keeps is never

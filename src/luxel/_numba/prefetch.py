@@ -3,10 +3,9 @@
 Shading and rasterizing read each face's corners out of the per-vertex tables (clip
 coordinates, positions, normals, window coordinates): three rows chosen by an index,
 which the CPU cannot predict. On the dragon the corners of neighbouring pixels lie far
-apart in those tables, so a fragment mostly waits on memory: its barycentrics and
-interpolation took 75 ns, and 38 ns when the kernel asks for the rows of the fragment
-AHEAD places on while it computes this one. (On the bunny at 640x480, whose corners stay
-in cache, 30 and 29 ns.)
+apart in those tables, so a fragment mostly waits on memory, much less so when the
+kernel asks for the rows of the fragment AHEAD places on while it computes this one (on
+a small mesh, whose corners stay in cache, it makes no difference: docs/performance.md).
 
 ``prefetch(a, i)`` hints that row ``i`` of ``a`` (its first element) will be read soon:
 the ``llvm.prefetch`` intrinsic, which never faults, whatever the address. As plain

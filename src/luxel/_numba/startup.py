@@ -3,8 +3,8 @@
 When the first kernel of a process loads (even from the cache), Numba imports its
 implementation modules, and ``numba.np.arraymath`` probes for BLAS at import by
 importing ``scipy.linalg.cython_blas``: all of ``scipy.linalg``, which walks every
-attribute of numpy (importing ``numpy.f2py``, ``numpy.testing``, ...) — about 0.15 s,
-a fifth of a small render's whole process. The probe only decides whether
+attribute of numpy (importing ``numpy.f2py``, ``numpy.testing``, ...): a large part of a
+small render's whole process (docs/performance.md). The probe only decides whether
 ``np.correlate`` / ``np.convolve`` compiled later may call ``np.dot``; no luxel kernel
 uses BLAS, and Numba's BLAS calls import SciPy themselves when they first run, and
 re-check it (Numba's ``ensure_blas``) whenever a kernel using it compiles.

@@ -8,8 +8,8 @@ import time
 import click
 
 def _maybe_terminal():
-    """False when rich would surely find that stderr is not a terminal (so rich, tens of
-    milliseconds of imports, need not be loaded to ask): no TTY_COMPATIBLE=1, no
+    """False when rich would surely find that stderr is not a terminal (so rich, whose
+    imports slow start-up, need not be loaded to ask): no TTY_COMPATIBLE=1, no
     FORCE_COLOR and no tty. True means: ask rich."""
     if os.environ.get("TTY_COMPATIBLE") == "1" or os.environ.get("FORCE_COLOR"):
         return True

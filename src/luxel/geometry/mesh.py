@@ -184,8 +184,7 @@ class Mesh:
         """Sum of face cross products over incident faces, normalised. (V, 3)."""
         V = self.vertex_count
         # np.bincount with weights, once per component: no Python loop per
-        # face, and several times faster than np.add.at (~0.3 s for the
-        # 871k-triangle Stanford dragon).
+        # face, and several times faster than np.add.at (docs/performance.md).
         cross = _face_cross(self.positions, self.faces)          # (F, 3)
         idx = self.faces.ravel()                                  # (3F,), corner order
         total = np.stack(

@@ -220,7 +220,8 @@ def sample(texels, table, n_levels, tex, filt, wrap_s, wrap_t, u, v, dudx, dvdx,
     """
     # A level goes to the filters as its (offset, width, height), not as the table: Numba
     # passes each array to a call as 7-11 machine words, and handing the table down two
-    # more calls per fragment made a nearest-filtered frame 1.18x as long.
+    # more calls per fragment made a nearest-filtered frame markedly slower
+    # (docs/performance.md).
     if filt == FILTER_NEAREST:
         return sample_nearest(texels, *_level(table, tex, 0), u, v, wrap_s, wrap_t)
     if filt != FILTER_TRILINEAR:

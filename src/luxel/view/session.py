@@ -39,7 +39,7 @@ PREVIEW_DIVISOR = 4              # the ray tracer's preview is 1/4 of the size e
 MAX_IN_FLIGHT = 2                # frames sent but not yet drawn by the client
 ACK_TIMEOUT = 2.0                # a frame not acknowledged by then no longer holds others back
 JPEG_QUALITY = 85
-PNG_COMPRESS_LEVEL = 1           # lossless either way; level 1 encodes 640x480 in a few ms
+PNG_COMPRESS_LEVEL = 1           # lossless either way; level 1 is the quickest to encode
 
 #: Only one render at a time in the process: Numba's parallel kernels (and luxel's buffer
 #: pool) are not meant to be entered by two threads at once.

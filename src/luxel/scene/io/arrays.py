@@ -34,8 +34,8 @@ class _Numbers:
 
 class _Arrays:
     """Large arrays of numbers, cut out of the text before YAML parses it: libyaml makes
-    a Python node with two marks per number (about 10 µs each), so a 7 MB inline mesh took
-    over 10 s to parse. Each array is read by ``json`` instead (its numbers are JSON
+    a Python node with two marks per number, so a big inline mesh took long to parse
+    (docs/performance.md). Each array is read by ``json`` instead (its numbers are JSON
     numbers, which YAML reads as the same ints and floats) and replaced by one plain
     scalar, a placeholder; marks in the shortened text map back to the file's own lines
     and columns, and a path into an array to the element's own position.

@@ -23,8 +23,7 @@ _MAX_FLOW_DEPTH, _MAX_INDENT, _MAX_COMPACT = 200, 2000, 200   # checked before p
 
 
 
-# libyaml's parser and emitter when PyYAML has them (tens of times faster on big inline
-# meshes); the safe constructor and representer, and so the results, are the same.
+# libyaml's parser and emitter when PyYAML has them (much faster on big inline meshes); the safe constructor and representer, and so the results, are the same.
 _SafeLoader = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 _SafeDumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
@@ -118,7 +117,7 @@ def _line_col(text, index):
     return line, index - (text.rfind("\n", 0, index) + 1) + 1
 
 
-#: The largest scene file read, in bytes (a 64 MB file of inline arrays loads in ~20 s);
+#: The largest scene file read, in bytes (what such a file costs: docs/performance.md);
 #: the environment variable LUXEL_MAX_SCENE_BYTES or load_scene(max_bytes=) sets another.
 MAX_SCENE_BYTES = 64 << 20
 

@@ -55,7 +55,7 @@ def _prepare(doc, data):
     """(data for the schema, {(mesh name, field): array}): the document's top level with
     every cut-out array (`_Numbers`) parsed. Long inline mesh arrays whose entries are all
     valid are checked with numpy and given to the schema as empty lists (pydantic's
-    validation, element by element, took seconds for a 7 MB mesh); any other array
+    validation, element by element, is slow on a big mesh: docs/performance.md); any other array
     becomes the Python lists YAML would have made. A top-level key the schema does not
     know is refused at the key, so its value is not parsed at all."""
     if data is None:
