@@ -44,7 +44,8 @@ RENDERERS = ("raster", "raytrace")
 
 #: Bytes per pixel of a frame: colour float32 x 3, depth float32, face int32, and the
 #: rasterizer's coverage int32; the ray tracer has no coverage. (With multisampling the
-#: rasterizer keeps a face and a depth per sample, and the nearest sample's per pixel.)
+#: rasterizer also keeps a face per sample and a flag per pixel; the per-sample depths live
+#: in each thread's tile.)
 PIXEL_BYTES = {"raster": 24, "raytrace": 20}
 #: Bytes per vertex and per triangle of the tables a frame builds from the DrawList
 #: (clip and window coordinates, outcodes, snapped coordinates; set-up boxes, bins).
@@ -58,11 +59,11 @@ BAND_BYTES = 256 << 20
 
 
 def pixel_bytes(renderer="raster", samples=1):
-    """Bytes per pixel of a frame's buffers (PIXEL_BYTES; the rasterizer's face and depth
-    once per sample, and the nearest sample's per pixel)."""
+    """Bytes per pixel of a frame's buffers (PIXEL_BYTES; multisampled, the rasterizer's
+    face per sample and its flag per pixel, Fragments.multisample)."""
     per_pixel = PIXEL_BYTES[renderer]
     if renderer == "raster" and samples > 1:
-        per_pixel += 8 * (samples - 1) + 8
+        per_pixel += 4 * samples + 1
     return per_pixel
 
 
@@ -361,10 +362,9 @@ def run_bands(job, bands, progress=None, terms=None):
                           job["cull_backfaces"], background, bands, job["samples"],
                           job["edge_rgb"], terms, job.get("shadow_maps"))
     for (first, end), (color, fragments) in zip(bands, frames):
-        face, depth = fragments.nearest
-        frame = Frame(color, depth, face, fragments.coverage, renderer="raster",
-                      shading=job["shading"])
-        del color, fragments, face, depth
+        frame = Frame(color, fragments.depth, fragments.face, fragments.coverage,
+                      renderer="raster", shading=job["shading"])
+        del color, fragments
         yield first, frame
         del frame  # the next band may reuse its buffers once the caller drops it too
         if progress is not None and len(bands) > 1:

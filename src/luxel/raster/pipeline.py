@@ -10,8 +10,8 @@ barycentrics in its face) and never see a triangle's screen position.
 """
 
 from dataclasses import dataclass
-from functools import cached_property
 
+import numba
 import numpy as np
 from numba import njit, prange
 
@@ -19,8 +19,8 @@ from .. import transforms as T
 from .._numba.buffers import frame_buffers
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
-from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, TILE_WIDTH, bin_triangles,
-                        nearest_samples, rasterize_tiles, sample_offsets, setup_triangles)
+from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, bin_triangles, rasterize_tiles,
+                        sample_offsets, setup_triangles, tile_shift)
 from .._numba.schedule import interleaved
 from .edges import draw_edges
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
@@ -34,13 +34,17 @@ GUARD_PIXELS = 1 << 15
 
 @dataclass
 class Fragments:
-    """The rasterizer's output, one entry per sample (row 0 at the top).
+    """The rasterizer's output (row 0 at the top).
 
-    face: int32 (H, W·N), the scene face seen, −1 for none; depth: float32 (H, W·N), window
-    z in [0, 1], 1.0 for none — sample k of pixel i in column i·N + k, N = samples (one
-    sample: (H, W), a pixel's centre); coverage: int32 (H, W), triangles covering any
-    sample of the pixel before the depth test. The perspective-correct barycentrics of a
-    pixel in its face follow from the face and the pixel (shade.perspective_barycentrics).
+    face: int32 (H, W), the scene face seen, −1 for none; depth: float32 (H, W), window
+    z in [0, 1], 1.0 for none — at the pixel's centre, or with N = samples > 1 its nearest
+    sample's (the first on a tie); coverage: int32 (H, W), triangles covering any sample
+    of the pixel before the depth test. multisample: None for one sample, else
+    (sample_face int32 (H, W·N), mixed bool (H, W)): where a pixel's samples saw different
+    faces (or a face and none), mixed is True and its samples' faces are sample_face's
+    columns i·N + k (written only there: elsewhere every sample saw face). The per-sample
+    depths stay in the rasterizer's tiles. The perspective-correct barycentrics of a pixel
+    in its face follow from the face and the pixel (shade.perspective_barycentrics).
     """
 
     face: np.ndarray
@@ -48,18 +52,7 @@ class Fragments:
     coverage: np.ndarray
     samples: int = 1
     order: np.ndarray = None  # int8 (T,) per raster triangle, rasterize.SKIP where it drew nothing
-
-    @cached_property
-    def nearest(self):
-        """(face, depth), int32 and float32 (H, W): per pixel, its nearest sample's (the
-        first on a tie; −1 and 1.0 where no sample is covered) — the buffers themselves
-        for one sample."""
-        if self.samples == 1:
-            return self.face, self.depth
-        face = np.empty(self.coverage.shape, np.int32)
-        depth = np.empty(self.coverage.shape, np.float32)
-        nearest_samples(self.face, self.depth, self.samples, face, depth)
-        return face, depth
+    multisample: tuple = None
 
 
 def guard_band(width, height):
@@ -171,22 +164,28 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     n = len(triangles)
     order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
     drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
-    tiles_x = (width + TILE_WIDTH - 1) // TILE_WIDTH
+    shift = tile_shift(samples)
+    tiles_x = (width + (1 << shift) - 1) >> shift
     tiles_y = (end - first + TILE_HEIGHT - 1) // TILE_HEIGHT
     tile_count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)
     setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
-                    n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()), bottom, top)
-    start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom, top)
-    face = frame_buffers.empty((end - first, width * samples), np.int32)
-    depth = frame_buffers.empty((end - first, width * samples), np.float32)
-    coverage = frame_buffers.empty((end - first, width), np.int32)
+                    n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()), bottom, top, shift)
+    start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom, top, shift)
+    rows = end - first
+    face = frame_buffers.empty((rows, width), np.int32)
+    depth = frame_buffers.empty((rows, width), np.float32)
+    coverage = frame_buffers.empty((rows, width), np.int32)
+    multisample = None
+    if samples > 1:
+        multisample = (frame_buffers.empty((rows, width * samples), np.int32),
+                       frame_buffers.empty((rows, width), np.bool_))
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
-    rasterize_tiles(interleaved(len(start) - 1), triangles, fixed, window, order, box, start,
-                    items, tiles_x, width, bottom, top,
-                    n_faces, source, face, depth, coverage, tri_material, materials, uv,
-                    cutouts, table, n_levels, has_alpha, offsets)
-    return Fragments(face, depth, coverage, samples, order)
+    rasterize_tiles(max(1, min(numba.get_num_threads(), len(start) - 1)), triangles, fixed,
+                    window, order, box, start, items, tiles_x, shift, width, bottom, top,
+                    n_faces, source, face, depth, coverage, multisample, tri_material, materials,
+                    uv, cutouts, table, n_levels, has_alpha, offsets)
+    return Fragments(face, depth, coverage, samples, order, multisample)
 
 
 def shade(mode, fragments, draw, clip, camera, specular_model, textures, background, terms=None,
@@ -211,8 +210,8 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model, shadows)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     first, height = (0, len(color)) if band is None else band
-    SHADERS[mode](blocks, color, fragments.face, mesh, lighting, slot_of, texels,
-                  table, n_levels, background, NO_TERMS if terms is None else terms,
+    SHADERS[mode](blocks, color, fragments.face, fragments.multisample, mesh, lighting, slot_of,
+                  texels, table, n_levels, background, NO_TERMS if terms is None else terms,
                   (first, height))
     return color
 
@@ -270,7 +269,7 @@ def raster_bands(draw, camera, width, height, mode, specular_model, cull_backfac
         color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
                       draw.packed_textures, background, terms, shadows, (first, height))
         if edges is not None or mode == WIREFRAME:
-            draw_edges(color, fragments.nearest[1], staged[0], staged[2], fragments.order,
+            draw_edges(color, fragments.depth, staged[0], staged[2], fragments.order,
                        tuple(np.float32(c) for c in edges), height - first)
         yield color, fragments
         del color, fragments  # the pool reuses a band's buffers once its consumer drops them

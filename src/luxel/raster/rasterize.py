@@ -10,7 +10,9 @@ Three named steps, each a Numba kernel:
 3. ``rasterize_tiles`` — tiles in parallel; each clears its pixels and draws its
    triangles in order: exact integer edge tests at pixel centres with the left/bottom
    fill rule, the z-buffer test (GL_LESS), and, for the fragment that wins, the scene
-   face it belongs to.
+   face it belongs to. Multisampled, a tile draws into buffers of its own, one face and
+   depth per sample, and at its end writes out each sample's face and each pixel's
+   nearest sample: the per-sample depths never leave the core's cache.
 
 Coverage uses window x, y snapped to 1/256 pixel (8 sub-pixel bits, as Mesa's
 llvmpipe); depth and barycentrics are interpolated from the unsnapped values.
@@ -38,7 +40,11 @@ SUBPIXEL = 1 << SUBPIXEL_BITS
 # streams; 64x64 tiles touched 64 short pieces of rows each, every piece a wait on memory
 # (clearing them tile by tile took 4x as long as row by row, so they needed a pass of
 # their own). On the dragon the rasterizer takes 0.82-0.92x the time with bands.
-TILE_WIDTH = 2048
+# Multisampled, a tile is TILE_WIDTH samples wide (TILE_WIDTH / N pixels), so that its
+# buffers take the same bytes: 1920 pixels x 4 samples x 16 rows of faces and depths
+# (1 MB) overflowed the 512 KB cache, and the multisampled frame waited on memory.
+TILE_SHIFT = 11
+TILE_WIDTH = 1 << TILE_SHIFT
 TILE_HEIGHT = 16
 
 SKIP = 0
@@ -69,6 +75,11 @@ def sample_offsets(samples):
     return np.array(STANDARD_SAMPLES[samples], np.int64) * (SUBPIXEL // 16)
 
 
+def tile_shift(samples):
+    """log2 of the tile width in pixels for ``samples`` per pixel: TILE_WIDTH samples."""
+    return TILE_SHIFT - (samples.bit_length() - 1)
+
+
 def sample_positions(samples):
     """float64 (N, 2): the sample points from the pixel's bottom-left corner, in pixels
     (window y up): 0.5 + offset."""
@@ -83,7 +94,7 @@ def range_size(n):
 
 @njit(cache=True, parallel=True)
 def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn,
-                    tiles_x, tile_count, reach=0, bottom=0, top=-1):
+                    tiles_x, tile_count, reach=0, bottom=0, top=-1, shift=TILE_SHIFT):
     """Orientation and scissored pixel box of every triangle, the list of those drawn, and
     how many of them each screen tile gets (binning's first half, while the box is at hand).
 
@@ -96,7 +107,8 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
     draw, in order: drawn[r·size : r·size + n_drawn[r]] (drawn int32 (T,), n_drawn (RANGES,));
     and tile_count int64 (RANGES, tiles), zero on entry: range r's drawn triangles whose box
     touches tile k = ty * tiles_x + tx. reach: how far (1/SUBPIXEL pixel) the pixel's
-    samples lie from its centre at most along x or y (0 for one sample, at the centre).
+    samples lie from its centre at most along x or y (0 for one sample, at the centre);
+    shift: log2 of the tile width in pixels (tile_shift).
 
     bottom, top: the band of pixel rows [bottom, top) (y up; top −1: the height) being
     drawn. order and box are the whole frame's (so they do not depend on the band); only
@@ -140,13 +152,14 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
             k += 1
             for ty in range((max(y0, bottom) - bottom) // TILE_HEIGHT,
                             (min(y1, top - 1) - bottom) // TILE_HEIGHT + 1):
-                for tx in range(x0 // TILE_WIDTH, x1 // TILE_WIDTH + 1):
+                for tx in range(x0 >> shift, (x1 >> shift) + 1):
                     tile_count[r, ty * tiles_x + tx] += 1
         n_drawn[r] = k - r * size
 
 
 @njit(cache=True, parallel=True)
-def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 30):
+def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 30,
+                  shift=TILE_SHIFT):
     """List each drawn triangle in every tile its box overlaps, keeping submission order.
 
     drawn, n_drawn, tile_count: setup_triangles' lists of drawn triangles and their count
@@ -154,7 +167,7 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 3
     triangles are items[start[k]:start[k + 1]]; tile k = ty * tiles_x + tx. Each tile
     holds range 0's triangles, then range 1's, ..., so the order is still submission
     order, and the ranges are listed in parallel. bottom, top: the band of rows [bottom,
-    top) (y up) the tiles cover (setup_triangles).
+    top) (y up) the tiles cover (setup_triangles); shift: log2 of the tile width in pixels.
     """
     n_tiles = tile_count.shape[1]
     size = range_size(drawn.shape[0])
@@ -173,7 +186,7 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 3
             t = drawn[m]
             for ty in range((max(box[t, 1], bottom) - bottom) // TILE_HEIGHT,
                             (min(box[t, 3], top - 1) - bottom) // TILE_HEIGHT + 1):
-                for tx in range(box[t, 0] // TILE_WIDTH, box[t, 2] // TILE_WIDTH + 1):
+                for tx in range(box[t, 0] >> shift, (box[t, 2] >> shift) + 1):
                     items[fill[r, ty * tiles_x + tx]] = t
                     fill[r, ty * tiles_x + tx] += 1
     return start, items
@@ -220,20 +233,23 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
 
 
 @njit(cache=True, inline="always")  # called per triangle: no call overhead
-def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
+def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top, left,
                         face_id, depth, coverage, material, uv, texels, table, n_levels,
-                        alpha_test, offsets, at_sample):
+                        alpha_test, offsets, at_sample, full, sample_x, sample_y):
     """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
-    [bx0, bx1] x [by0, by1] (y up; pixel row j is buffer row top − 1 − j: top is the
-    height, or the top of the band drawn); with ``alpha_test``, fragments whose texel
-    alpha is below 0.5 are discarded.
+    [bx0, bx1] x [by0, by1] (y up); with ``alpha_test``, fragments whose texel alpha is
+    below 0.5 are discarded. The buffers' row 0 is window row ``top`` and their column 0
+    window column ``left`` (the image's buffers: top = the band's top pixel row, H − 1 for
+    the whole frame, left = 0; a tile's own: its top row and first column).
 
     offsets int64 (N, 2): the N sample points' offsets from the pixel centre (1/SUBPIXEL
-    pixel, sample_offsets); face_id and depth are (H, W·N), sample k of pixel i at column
-    i·N + k. Coverage and depth are tested per sample, on the same snapped edges with the
-    same fill rule; the alpha test, like GL's fragment shader, once per pixel at its
-    centre; coverage[row, i] counts the triangles that cover any sample. at_sample int64
-    (3, N): scratch for each edge's value at each sample relative to the centre."""
+    pixel, sample_offsets); face_id and depth hold N columns a pixel, sample k of pixel i
+    at column i·N + k. Coverage and depth are tested per sample, on the same snapped edges
+    with the same fill rule; the alpha test, like GL's fragment shader, once per pixel at
+    its centre; coverage[row, i] counts the triangles that cover any sample. Scratch:
+    at_sample int64 (3, N), each edge's value at each sample relative to the centre;
+    full int64 (3,), the least edge values at the centre for which every sample is inside;
+    sample_x, sample_y float64 (N,), the offsets in pixels."""
     i0 = tri[0]
     i1 = tri[2] if flip else tri[1]
     i2 = tri[1] if flip else tri[2]
@@ -277,20 +293,28 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
     q0, q1, q2 = window[i0, 3], window[i1, 3], window[i2, 3]  # 1/w
 
     n_samples = offsets.shape[0]
-    for k in range(n_samples):  # E at a sample = E at the centre + these (E is affine)
-        ox, oy = offsets[k, 0], offsets[k, 1]
-        at_sample[0, k] = -(Y2 - Y1) * ox + (X2 - X1) * oy
-        at_sample[1, k] = -(Y0 - Y2) * ox + (X0 - X2) * oy
-        at_sample[2, k] = -(Y1 - Y0) * ox + (X1 - X0) * oy
+    every = (1 << n_samples) - 1
+    if n_samples > 1:
+        full[0], full[1], full[2] = 0, 0, 0
+        for k in range(n_samples):  # E at a sample = E at the centre + these (E is affine)
+            ox, oy = offsets[k, 0], offsets[k, 1]
+            at_sample[0, k] = -(Y2 - Y1) * ox + (X2 - X1) * oy
+            at_sample[1, k] = -(Y0 - Y2) * ox + (X0 - X2) * oy
+            at_sample[2, k] = -(Y1 - Y0) * ox + (X1 - X0) * oy
+            for e in range(3):
+                full[e] = max(full[e], -at_sample[e, k])
+    f0, f1, f2 = full[0], full[1], full[2]
 
     for j in range(by0, by1 + 1):
         e0, e1, e2 = e0_row, e1_row, e2_row
-        row = top - 1 - j
+        row = top - j
         yc = j + 0.5
         z_row = zy * yc + zc
         for i in range(bx0, bx1 + 1):
             if n_samples == 1:  # all three non-negative: covered
                 covered = 1 if (e0 | e1 | e2) >= 0 else 0
+            elif e0 >= f0 and e1 >= f1 and e2 >= f2:  # every sample inside (exact, integer)
+                covered = every
             else:
                 covered = 0
                 for k in range(n_samples):
@@ -311,20 +335,22 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
                             e1 += e1_dx
                             e2 += e2_dx
                             continue
-                coverage[row, i] += 1
+                column = i - left
+                coverage[row, column] += 1
                 if n_samples == 1:
                     z = np.float32(zx * xc + z_row)
-                    if z < depth[row, i]:
-                        depth[row, i] = z
-                        face_id[row, i] = face
+                    if z < depth[row, column]:
+                        depth[row, column] = z
+                        face_id[row, column] = face
                 else:
+                    first = column * n_samples
                     for k in range(n_samples):
                         if covered >> k & 1:
-                            z = np.float32(zx * (xc + offsets[k, 0] / SUBPIXEL)
-                                           + zy * (yc + offsets[k, 1] / SUBPIXEL) + zc)
-                            if z < depth[row, i * n_samples + k]:
-                                depth[row, i * n_samples + k] = z
-                                face_id[row, i * n_samples + k] = face
+                            z = np.float32(zx * (xc + sample_x[k]) + zy * (yc + sample_y[k])
+                                           + zc)
+                            if z < depth[row, first + k]:
+                                depth[row, first + k] = z
+                                face_id[row, first + k] = face
             e0 += e0_dx
             e1 += e1_dx
             e2 += e2_dx
@@ -334,74 +360,140 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
 
 
 @njit(cache=True, parallel=True)
-def rasterize_tiles(tiles, tris, fixed, window, order, box, start, items, tiles_x, width,
-                    bottom, top, n_faces, source, face_id, depth, coverage, tri_material,
-                    materials, uv, texels, table, n_levels, texture_alpha, offsets):
-    """Tiles in parallel (each owns its pixels, so no two threads write one pixel), in the
-    order ``tiles`` (int64 (tiles,), schedule.interleaved); each first clears its pixels
-    (face −1, depth 1.0 the far plane, coverage 0), which then stay in cache for its
-    triangles.
+def rasterize_tiles(threads, tris, fixed, window, order, box, start, items, tiles_x, shift, width,
+                    bottom, top, n_faces, source, face_id, depth, coverage, multisample,
+                    tri_material, materials, uv, texels, table, n_levels, texture_alpha,
+                    offsets):
+    """Tiles in parallel (each owns its pixels, so no two threads write one pixel), dealt
+    to the ``threads`` threads like cards (tile k to thread k mod threads, schedule.py);
+    each first clears its pixels (face −1, depth 1.0 the far plane, coverage 0), which then
+    stay in cache for its triangles. Tiles are 1 << shift pixels wide (tile_shift).
 
     face_id int32 (H, W) (the scene face seen: triangle t < n_faces is face t, a clipped
     piece t is face source[t − n_faces]), depth float32 (H, W) and coverage int32 (H, W)
     (how many triangles covered the pixel, before the depth test) are written in place.
     A triangle whose material (tri_material (T,) into materials) has a texture with alpha
     (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
-    the packed textures. offsets int64 (N, 2): the sample points (sample_offsets); with
-    N > 1, face_id and depth are (H, W·N), per sample (_rasterize_triangle). The buffers
-    hold the band of pixel rows [bottom, top) (y up; the whole frame: 0 and its height),
-    tiles counted from its bottom (setup_triangles).
+    the packed textures. offsets int64 (N, 2): the sample points (sample_offsets).
+
+    multisample: None for one sample (pruned as Numba compiles), else (sample_face int32
+    (H, W·N), mixed bool (H, W)) for N > 1: each thread draws its tiles into buffers of
+    its own, a face and a depth per sample (_rasterize_triangle), over the box its
+    triangles cover, and then writes per pixel the nearest sample's face and depth (the
+    first such sample on a tie; −1 and 1.0 where none is covered), and whether its
+    samples saw different faces (mixed); only there are its samples' faces written
+    (sample k of pixel i at column i·N + k of sample_face).
+
+    The image's buffers hold the band of pixel rows [bottom, top) (y up; the whole frame:
+    0 and its height), tiles counted from its bottom (setup_triangles).
     """
     n_samples = offsets.shape[0]
-    for j in prange(tiles.shape[0]):
+    tile_w = 1 << shift
+    n_tiles = start.shape[0] - 1
+    sample_x = np.empty(n_samples)
+    sample_y = np.empty(n_samples)
+    for k in range(n_samples):
+        sample_x[k], sample_y[k] = offsets[k, 0] / SUBPIXEL, offsets[k, 1] / SUBPIXEL
+    for thread in prange(threads):
         at_sample = np.empty((3, n_samples), np.int64)
-        k = tiles[j]
-        tx0 = (k % tiles_x) * TILE_WIDTH
-        ty0 = bottom + (k // tiles_x) * TILE_HEIGHT
-        tx1 = min(tx0 + TILE_WIDTH, width) - 1
-        ty1 = min(ty0 + TILE_HEIGHT, top) - 1
-        for row in range(top - 1 - ty1, top - ty0):
-            # Row views: indexed in 2D, LLVM vectorised these loops as scatters (AVX-512
-            # vpscatterqd), a third of the kernel's time on the bunny at 1920x1080.
-            face_id[row][tx0 * n_samples:(tx1 + 1) * n_samples] = -1
-            depth[row][tx0 * n_samples:(tx1 + 1) * n_samples] = 1.0
-            coverage[row][tx0:tx1 + 1] = 0
-        for m in range(start[k], start[k + 1]):
-            # Two steps ahead: the triangle's own rows (its corners, box, order), which the
-            # corner prefetch one step ahead reads.
-            if m + 2 * AHEAD < start[k + 1]:
-                t_far = items[m + 2 * AHEAD]
-                prefetch(tris, t_far)
-                prefetch(box, t_far)
-                prefetch(order, t_far)
-            if m + AHEAD < start[k + 1]:
-                prefetch_corners(fixed, tris, items[m + AHEAD])
-                prefetch_corners(window, tris, items[m + AHEAD])
-            t = items[m]
-            if texels is not None:  # a frame with alpha-tested textures (else compiled out)
-                material = materials[tri_material[t]]
-                tex = int(material[MAT_TEXTURE])
-                alpha_test = tex >= 0 and texture_alpha[tex]
-            else:
-                material, alpha_test = materials[0], False
-            face = t if t < n_faces else source[t - n_faces]
-            _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
-                                max(box[t, 0], tx0), max(box[t, 1], ty0),
-                                min(box[t, 2], tx1), min(box[t, 3], ty1), top,
-                                face_id, depth, coverage, material, uv, texels, table,
-                                n_levels, alpha_test, offsets, at_sample)
+        full = np.zeros(3, np.int64)
+        if multisample is not None:  # this thread's tile buffers, reused tile after tile
+            own_face = np.empty(TILE_HEIGHT * tile_w * n_samples, np.int32)
+            own_depth = np.empty(TILE_HEIGHT * tile_w * n_samples, np.float32)
+            own_coverage = np.empty(TILE_HEIGHT * tile_w, np.int32)
+        for k in range(thread, n_tiles, threads):
+            tx0 = (k % tiles_x) * tile_w
+            ty0 = bottom + (k // tiles_x) * TILE_HEIGHT
+            tx1 = min(tx0 + tile_w, width) - 1
+            ty1 = min(ty0 + TILE_HEIGHT, top) - 1
+            if multisample is None:  # the image's own buffers, cleared here
+                tile_face, tile_depth, tile_coverage = face_id, depth, coverage
+                row0, left = top - 1, 0
+                for row in range(top - 1 - ty1, top - ty0):
+                    # Row views: indexed in 2D, LLVM vectorised these loops as scatters
+                    # (AVX-512 vpscatterqd), a third of the kernel's time on the bunny at
+                    # 1920x1080.
+                    face_id[row][tx0:tx1 + 1] = -1
+                    depth[row][tx0:tx1 + 1] = 1.0
+                    coverage[row][tx0:tx1 + 1] = 0
+            else:  # the thread's own, over the box the tile's triangles cover
+                bx0, by0, bx1, by1 = tx1 + 1, ty1 + 1, tx0 - 1, ty0 - 1
+                for m in range(start[k], start[k + 1]):
+                    t = items[m]
+                    bx0, by0 = min(bx0, max(box[t, 0], tx0)), min(by0, max(box[t, 1], ty0))
+                    bx1, by1 = max(bx1, min(box[t, 2], tx1)), max(by1, min(box[t, 3], ty1))
+                rows, columns = max(by1 - by0 + 1, 0), max(bx1 - bx0 + 1, 0)
+                size = rows * columns * n_samples
+                own_face[:size] = -1
+                own_depth[:size] = 1.0
+                own_coverage[:rows * columns] = 0
+                tile_face = own_face[:size].reshape((rows, columns * n_samples))
+                tile_depth = own_depth[:size].reshape((rows, columns * n_samples))
+                tile_coverage = own_coverage[:rows * columns].reshape((rows, columns))
+                row0, left = by1, bx0
+            for m in range(start[k], start[k + 1]):
+                # Two steps ahead: the triangle's own rows (its corners, box, order), which
+                # the corner prefetch one step ahead reads.
+                if m + 2 * AHEAD < start[k + 1]:
+                    t_far = items[m + 2 * AHEAD]
+                    prefetch(tris, t_far)
+                    prefetch(box, t_far)
+                    prefetch(order, t_far)
+                if m + AHEAD < start[k + 1]:
+                    prefetch_corners(fixed, tris, items[m + AHEAD])
+                    prefetch_corners(window, tris, items[m + AHEAD])
+                t = items[m]
+                if texels is not None:  # a frame with alpha-tested textures (else compiled out)
+                    material = materials[tri_material[t]]
+                    tex = int(material[MAT_TEXTURE])
+                    alpha_test = tex >= 0 and texture_alpha[tex]
+                else:
+                    material, alpha_test = materials[0], False
+                face = t if t < n_faces else source[t - n_faces]
+                _rasterize_triangle(tris[t], order[t] == SWAPPED, face, fixed, window,
+                                    max(box[t, 0], tx0), max(box[t, 1], ty0),
+                                    min(box[t, 2], tx1), min(box[t, 3], ty1), row0, left,
+                                    tile_face, tile_depth, tile_coverage, material, uv, texels,
+                                    table, n_levels, alpha_test, offsets, at_sample, full,
+                                    sample_x, sample_y)
+            if multisample is not None:
+                _write_tile(tile_face, tile_depth, tile_coverage, tx0, ty0, tx1, ty1, bx0, by1,
+                            top, face_id, depth, coverage, multisample)
 
 
-@njit(cache=True, parallel=True)
-def nearest_samples(face_id, depth, n_samples, nearest_face, nearest_depth):
-    """Per pixel, of the per-sample buffers face_id, depth (H, W·N): the nearest sample's
-    depth and face (the first such sample on a tie) into nearest_face int32 (H, W) and
-    nearest_depth float32 (H, W); −1 and 1.0 where no sample was covered."""
-    height, width = nearest_face.shape
-    for row in prange(height):
-        for i in range(width):
-            best = i * n_samples
-            for k in range(i * n_samples + 1, (i + 1) * n_samples):
-                if depth[row, k] < depth[row, best]:
+@njit(cache=True, inline="always")
+def _write_tile(tile_face, tile_depth, tile_coverage, tx0, ty0, tx1, ty1, bx0, by1, top,
+                face_id, depth, coverage, multisample):
+    """A multisampled tile [tx0, tx1] x [ty0, ty1] (window pixels, y up) into the image's
+    buffers (whose row 0 is window row top − 1), from its own (row 0 = window row by1, column 0 = window column bx0; nothing
+    drawn outside them): per pixel its coverage, its nearest sample's face and depth (the
+    first such sample on a tie), whether its samples saw different faces (mixed), and
+    there its samples' faces."""
+    sample_face, mixed = multisample
+    n_samples = sample_face.shape[1] // face_id.shape[1]
+    rows, columns = tile_coverage.shape
+    for j in range(ty0, ty1 + 1):
+        row = top - 1 - j
+        out_face, out_depth, out_coverage = face_id[row], depth[row], coverage[row]
+        out_mixed, out_samples = mixed[row], sample_face[row]
+        out_face[tx0:tx1 + 1] = -1
+        out_depth[tx0:tx1 + 1] = 1.0
+        out_coverage[tx0:tx1 + 1] = 0
+        out_mixed[tx0:tx1 + 1] = False
+        r = by1 - j
+        if not 0 <= r < rows:
+            continue
+        faces, depths = tile_face[r], tile_depth[r]
+        out_coverage[bx0:bx0 + columns] = tile_coverage[r]
+        for c in range(columns):
+            first = c * n_samples
+            best, f, several = first, faces[first], False
+            for k in range(first + 1, first + n_samples):
+                several = several or faces[k] != f
+                if depths[k] < depths[best]:
                     best = k
-            nearest_face[row, i], nearest_depth[row, i] = face_id[row, best], depth[row, best]
+            out_face[bx0 + c], out_depth[bx0 + c] = faces[best], depths[best]
+            if several:
+                out_mixed[bx0 + c] = True
+                out_samples[(bx0 + c) * n_samples:(bx0 + c + 1) * n_samples] = \
+                    faces[first:first + n_samples]

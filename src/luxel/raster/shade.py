@@ -404,28 +404,30 @@ BLOCK_ROWS = 8  # image rows shaded as one batch
 
 
 @njit(cache=True, inline="always")
-def _resolve(color, resolve, top, bottom, n_samples):
-    """The multisample resolve (SPEC §1): color rows top..bottom − 1 = the mean of each
-    pixel's samples, resolve ((bottom − top)·W, 3) holding their sum (Σ weight · colour)."""
-    W = color.shape[1]
-    for r in range(top, bottom):
-        for c in range(W):
-            p = (r - top) * W + c
-            for ch in range(3):
-                color[r, c, ch] = resolve[p, ch] / n_samples
+def _resolve(color, resolve, resolve_row, resolve_column, n_resolve, n_samples):
+    """The multisample resolve (SPEC §1) of the pixels whose samples saw more than one
+    thing: color[row, column] = the mean of the pixel's samples, resolve (n, 3) holding
+    their sum (Σ weight · colour). (A pixel whose samples all saw one face, or all none,
+    is that colour itself: N · c / N is c exactly, N a power of two.)"""
+    for p in range(n_resolve):
+        r, c = resolve_row[p], resolve_column[p]
+        for ch in range(3):
+            color[r, c, ch] = resolve[p, ch] / n_samples
 
 
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
-def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background, terms, band):
-    """Colour every pixel of the fragment buffer face (H, W·N) in ``mode`` into color,
+def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
+                    table, n_levels, background, terms, band):
+    """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
     ``blocks`` (schedule.interleaved).
 
-    N samples per pixel (face's column i·N + k is pixel i's sample k; N = 1: the pixel's
-    centre): each face seen by some sample of a pixel is shaded once, at the pixel centre
-    (even where the centre lies outside it, as GL without sample shading), and the pixel
-    gets the mean over its samples of their face's colour or the background (SPEC §1).
+    multisample: None (one sample, the pixel's centre), or (sample_face (H, W·N), mixed
+    (H, W)) as pipeline.Fragments has them: each face seen by some sample of a pixel is
+    shaded once, at the pixel centre (even where the centre lies outside it, as GL
+    without sample shading), and the pixel gets the mean over its samples of their face's
+    colour or the background (SPEC §1), summed in a resolve entry where the samples saw
+    different faces (mixed); where all saw one, it is that colour (N · c / N = c).
 
     mesh = (faces, vertices, clip, face_material): the DrawList's, and clip
     (V, 4) the vertices' clip coordinates, from which each pixel's perspective-correct
@@ -450,7 +452,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
     materials, lights, ambient, camera, specular_model, shadows = lighting
     H, W = color.shape[0], color.shape[1]
     first, frame_height = band
-    n_samples = face.shape[1] // W
+    n_samples = 1 if multisample is None else multisample[0].shape[1] // W
     screen = (float(W), float(frame_height))
     bg = _clamp01((background[0], background[1], background[2]))
     ndc_x, ndc_y = pixel_ndc(W, frame_height)
@@ -459,20 +461,28 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
         # the block's pixels lists the covered ones and writes the background elsewhere.
-        # Multisampled: one fragment per pixel and distinct face among its samples, with
-        # how many samples it won (weight); the background's share is put in resolve.
+        # Multisampled: a pixel whose samples all saw one face is one fragment, as with
+        # one sample; else one fragment per distinct face among its samples, with how
+        # many samples it won (weight) and the pixel's resolve entry (slot), which starts
+        # at the background's share.
         size = (bottom - top) * W * n_samples
         row, column = np.empty(size, np.int32), np.empty(size, np.int32)
         frag_face = np.empty(size, np.int32)
-        weight = np.empty(size if n_samples > 1 else 0, np.int32)
-        resolve = np.empty(((bottom - top) * W if n_samples > 1 else 0, 3))
-        n = 0
+        many = multisample is not None
+        weight = np.empty(size if many else 0, np.int32)
+        slot = np.empty(size if many else 0, np.int32)
+        resolve = np.empty(((bottom - top) * W if many else 0, 3))
+        resolve_row = np.empty((bottom - top) * W if many else 0, np.int32)
+        resolve_column = np.empty((bottom - top) * W if many else 0, np.int32)
+        n = n_resolve = 0
         for r in range(top, bottom):
             for c in range(W):
-                if n_samples == 1:
-                    f = face[r, c]
+                f = face[r, c]
+                if multisample is None or not multisample[1][r, c]:  # every sample saw f
                     if f >= 0:
                         row[n], column[n], frag_face[n] = r, c, f
+                        if many:
+                            slot[n] = -1
                         n += 1
                     else:
                         color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
@@ -480,7 +490,7 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     continue
                 first, empty = n, 0
                 for k in range(c * n_samples, (c + 1) * n_samples):
-                    f = face[r, k]
+                    f = multisample[0][r, k]
                     if f < 0:
                         empty += 1
                         continue
@@ -488,15 +498,15 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     while q < n and frag_face[q] != f:
                         q += 1
                     if q == n:
-                        row[n], column[n], frag_face[n], weight[n] = r, c, f, 0
+                        row[n], column[n], frag_face[n] = r, c, f
+                        weight[n], slot[n] = 0, n_resolve
                         n += 1
                     weight[q] += 1
-                p = (r - top) * W + c
+                resolve_row[n_resolve], resolve_column[n_resolve] = r, c
                 for ch in range(3):
-                    resolve[p, ch] = empty * bg[ch]
+                    resolve[n_resolve, ch] = empty * bg[ch]
+                n_resolve += 1
         if n == 0:
-            if n_samples > 1:
-                _resolve(color, resolve, top, bottom, n_samples)
             continue
         row, column, frag_face = row[:n], column[:n], frag_face[:n]
         frag_material = np.empty(n, np.int32)
@@ -536,39 +546,38 @@ def shade_fragments(mode, blocks, color, face, mesh, lighting, slot_of, texels, 
                     texel = texture_at(f, b0, b1, b2, adj, s, faces, vertices, material, texels,
                                        table, n_levels, screen)
                     col = _clamp01(modulate(texel, lo, hi))
-            if n_samples == 1:
+            if not many or slot[k] < 0:
                 color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
                 _store_terms(terms, block_terms, k, r, c, texel)
             else:
-                p = (r - top) * W + c
                 for ch in range(3):
-                    resolve[p, ch] += weight[k] * col[ch]
-        if n_samples > 1:
-            _resolve(color, resolve, top, bottom, n_samples)
+                    resolve[slot[k], ch] += weight[k] * col[ch]
+        if many:
+            _resolve(color, resolve, resolve_row, resolve_column, n_resolve, n_samples)
 
 
 # One parallel kernel per mode: inlined with its mode a constant, shade_fragments keeps only
 # that mode's step, so a program that renders in one mode compiles one (on the first run,
 # compiling all three steps into one kernel cost 2.5 s of a cold start).
 @njit(cache=True, parallel=True)
-def shade_flat(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels, background,
-              terms, band):
-    shade_fragments(FLAT, blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                    background, terms, band)
-
-
-@njit(cache=True, parallel=True)
-def shade_gouraud(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                  background, terms, band):
-    shade_fragments(GOURAUD, blocks, color, face, mesh, lighting, slot_of, texels, table,
+def shade_flat(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table, n_levels,
+              background, terms, band):
+    shade_fragments(FLAT, blocks, color, face, multisample, mesh, lighting, slot_of, texels, table,
                     n_levels, background, terms, band)
 
 
 @njit(cache=True, parallel=True)
-def shade_phong(blocks, color, face, mesh, lighting, slot_of, texels, table, n_levels,
-                background, terms, band):
-    shade_fragments(PHONG, blocks, color, face, mesh, lighting, slot_of, texels, table,
-                    n_levels, background, terms, band)
+def shade_gouraud(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table,
+                  n_levels, background, terms, band):
+    shade_fragments(GOURAUD, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
+                    table, n_levels, background, terms, band)
+
+
+@njit(cache=True, parallel=True)
+def shade_phong(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table,
+                n_levels, background, terms, band):
+    shade_fragments(PHONG, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
+                    table, n_levels, background, terms, band)
 
 
 SHADERS = {FLAT: shade_flat, GOURAUD: shade_gouraud, PHONG: shade_phong}
