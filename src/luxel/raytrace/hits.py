@@ -26,9 +26,9 @@ SHAPE = 3  # a plane or a box of shapes.py
 SHADOW_STEPS = 32   # surfaces one ray may look through (cut-outs, transparent surfaces)
 
 
-# Per-ray helpers that take the whole geometry tuple (17 arrays) are inlined: Numba passes
-# an array as ~9 separate words, so a call would copy ~140 words each time — measured,
-# that copying was a third of a glass-sphere pixel's time.
+# Per-ray helpers that take the whole geometry record (17 arrays) are inlined: Numba passes
+# an array as ~9 separate words, so a call would copy ~140 words each time, a large share
+# of a pixel's time (docs/performance.md).
 
 @njit(cache=True, inline="always")
 def nearest_hit(o, d, tmin, tmax, geometry, scratch):

@@ -84,7 +84,7 @@ def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
 
 
 
-@njit(cache=True, inline="always")  # one call site (trace_row); a call copied ~230 words
+@njit(cache=True, inline="always")  # one call site (trace_row); a call copies its arguments
 def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, textures, options,
           stack, visibility, scratch, terms, pixel):
     """The colour seen along one primary ray, and what it hit first (t, face id).
@@ -265,8 +265,8 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
     render_rows' arguments; work = this thread's scratch: (ray stack float64 (STACK,
     STACK_FIELDS), light visibility float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,),
     float64 (STACK_SIZE,)); terms: see trace."""
-    # Everything as uncounted views (borrow.py; our caller keeps the arrays alive): the
-    # per-ray calls would otherwise spend a quarter of their time on atomic reference
+    # Everything as uncounted views (_numba/borrow.py; our caller keeps the arrays alive):
+    # the per-ray calls would otherwise spend much of their time on atomic reference
     # counts of these ~30 arrays.
     camera, view_projection, geometry, materials, lights, ambient, background, textures = \
         borrow(scene)

@@ -80,7 +80,7 @@ def term_rows(n_lights):
 #: What a render hands the kernels for ``terms``: float32 (0, 0, 0), the type of lx.explain's
 #: (H, W, rows) array, so a render and an explain run one compiled kernel (Numba compiles a
 #: kernel once per argument type: a None here cost a second compile of every shading kernel
-#: and of the ray tracer, 25-75 s each with a cold cache). Writable, as explain's array is
+#: and of the ray tracer). Writable, as explain's array is
 #: (Numba types a read-only array apart); with no element, nothing can be written to it.
 NO_TERMS = np.empty((0, 0, 0), np.float32)
 

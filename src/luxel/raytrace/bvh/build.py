@@ -325,7 +325,7 @@ def build_bvh(positions, faces, leaf_size=LEAF_SIZE, bins=BINS, c_trav=C_TRAV):
                          f"(got {bins}, {leaf_size}, {c_trav})")
     # Read-only views either way: Numba types read-only and writable arrays apart, so a
     # scene with analytic spheres (its remaining faces a writable copy) and one without
-    # (the DrawList's read-only faces) compiled the build twice (~10 s each).
+    # (the DrawList's read-only faces) compiled the build twice.
     positions, faces = _read_only(positions), _read_only(faces)
     lo, hi, first, count, order, n = _build(positions, faces, int(leaf_size), int(bins),
                                             float(c_trav))

@@ -30,7 +30,7 @@ def _local_array(n, dtype):
     """An uninitialised 1-D scratch array of n elements that must not outlive the caller.
 
     Under Numba, a view of stack memory in the caller's frame (no heap allocation, which
-    costs ~40% of a primary ray's traversal); as plain Python, np.empty.
+    costs a large share of a primary ray's traversal); as plain Python, np.empty.
     """
     return np.empty(n, dtype)
 
