@@ -94,6 +94,75 @@ def test_frame_bytes_counts_every_per_pixel_buffer():
     assert render_module.frame_bytes(200, 50, "raster") > raster
 
 
+def lit_scene():
+    """A cube on a floor under a point light among them: all six cube-map faces see some
+    of the scene, so all six are drawn."""
+    scene = small_scene()
+    scene.add(lx.primitives.plane(width=8, depth=8), lx.Material())
+    scene.add_light(lx.PointLight(position=(0.3, 1.5, 0.2)))
+    return scene
+
+
+def test_frame_bytes_counts_sample_buffers_and_shadow_maps(monkeypatch):
+    """The estimate grows by the multisampled buffers (a face per sample, a flag per pixel)
+    and by the shadow maps (4 bytes a texel of every map, kept while the frame is shaded,
+    and a raster frame's 24 of the one being drawn), and what shadow maps add to a frame's allocations
+    (NumPy's arrays, traced, from new memory as a first frame gets, once the kernels are
+    compiled) is within what they add to the estimate."""
+    import tracemalloc
+    from luxel._numba import buffers
+    from luxel.raster import pipeline, shadows
+
+    scene, camera = lit_scene(), lx.Camera(eye=(0, 3, 6), target=(0, 0, 0))
+    draw = scene.flatten()
+    w, h, size = 321, 203, 700
+    base = render_module.frame_bytes(w, h, "raster")
+    assert render_module.frame_bytes(w, h, "raster", samples=4) - base >= w * h * (4 * 4 + 1)
+    assert shadows.map_count(draw.lights) == 6
+    maps = render_module.frame_bytes(w, h, "raster", maps=6, map_size=size) - base
+    assert maps == (6 * 4 + 24) * size * size
+
+    def peak(**options):
+        pool = buffers.BufferPool(max_bytes=1 << 30)
+        for module in (pipeline, shadows):
+            monkeypatch.setattr(module, "frame_buffers", pool)
+        tracemalloc.start()
+        try:
+            lx.render(scene, camera, w, h, samples=4, **options)
+            return tracemalloc.get_traced_memory()[1]
+        finally:
+            tracemalloc.stop()
+
+    for options in ({}, dict(shadows=True, shadow_map_size=size)):  # compiled, not traced
+        lx.render(scene, camera, w, h, samples=4, **options)
+    plain, shadowed = peak(), peak(shadows=True, shadow_map_size=size)
+    assert 6 * size * size * 4 < shadowed - plain <= maps  # all six maps were drawn
+
+
+def test_a_frame_whose_shadow_maps_do_not_fit_is_refused(monkeypatch):
+    """Shadow maps of 4096² texels, six for the point light (400 MB of depth), are refused
+    in one line, before they are drawn, where the frame alone would fit; render, its bands
+    and explain alike."""
+    scene, camera = lit_scene(), lx.Camera(eye=(0, 3, 6), target=(0, 0, 0))
+    draw = scene.flatten()
+    frame = render_module.frame_bytes(64, 48, "raster", 1, len(draw.positions), len(draw.faces))
+    monkeypatch.setattr(render_module, "available_memory",
+                        lambda: (frame + (32 << 20), "a test limit"))
+    calls = {"render": lambda: lx.render(scene, camera, 64, 48, shadows=True,
+                                         shadow_map_size=4096),
+             "render_bands": lambda: next(lx.render_bands(scene, camera, 64, 48, rows=16,
+                                                          shadows=True, shadow_map_size=4096)),
+             "explain": lambda: lx.explain(scene, camera, 64, 48, shadows=True,
+                                           shadow_map_size=4096)}
+    for caller, call in calls.items():
+        with pytest.raises(lx.LuxelError) as err:
+            call()
+        message = str(err.value)
+        assert message.startswith(caller + ": a 64x48 frame")
+        assert "with 6 shadow maps of 4096x4096" in message and "a test limit" in message
+        assert "\n" not in message
+
+
 def test_a_frame_larger_than_the_memory_is_refused(monkeypatch):
     monkeypatch.setattr(render_module, "available_memory", lambda: (10 << 20, "a test limit"))
     with pytest.raises(lx.LuxelError) as err:

@@ -121,6 +121,23 @@ def test_unshadowed_points_keep_every_light_no_acne():
                 assert same.mean() >= 0.995, (type(light).__name__, size, filt, same.mean())
 
 
+def test_every_light_type_has_a_map_kind():
+    """shadows.MAP_KIND is the one place a light type meets the shadow-map kernels: every
+    type a scene can hold has its row there (a cube, a perspective or an orthographic
+    map), and map_count counts a cube map's six faces."""
+    from luxel.raster import shadows
+    from luxel.scene.lights import LIGHT_TYPES
+
+    assert {cls.kind for cls in LIGHT_TYPES.values()} <= set(shadows.MAP_KIND)
+    assert shadows.MAP_KIND[lx.PointLight.kind] == shadows.CUBE_MAP
+    assert shadows.MAP_KIND[lx.SpotLight.kind] == shadows.PERSPECTIVE_MAP
+    assert shadows.MAP_KIND[lx.DirectionalLight.kind] == shadows.ORTHOGRAPHIC_MAP
+    lights = lx.Scene()
+    for light in (lx.PointLight(), lx.SpotLight(), lx.DirectionalLight()):
+        lights.add_light(light)
+    assert shadows.map_count(lights.flatten().lights) == 6 + 1 + 1
+
+
 def test_a_raster_frame_that_does_not_ask_has_no_shadows():
     scene = _scene(LIGHT_SETS["point + directional"])
     default = lx.render(scene, CAMERA, 64, 48)

@@ -50,6 +50,11 @@ PIXEL_BYTES = {"raster": 24, "raytrace": 20}
 #: Bytes per vertex and per triangle of the tables a frame builds from the DrawList
 #: (clip and window coordinates, outcodes, snapped coordinates; set-up boxes, bins).
 VERTEX_BYTES, TRIANGLE_BYTES = 80, 48
+#: Bytes per shadow-map texel: each map's depth float32, kept while the whole frame is
+#: shaded, and of the one map being drawn what a raster frame's pixel takes (the image's
+#: own rasterizer draws the maps one after another: its face, depth and coverage, and the
+#: rest of what a draw allocates, measured at 13 bytes a texel of a 700² map).
+MAP_TEXEL_BYTES, MAP_DRAW_BYTES = 4, PIXEL_BYTES["raster"]
 #: Memory a render needs besides its buffers (kernels' scratch, the PNG encoder's bands).
 OVERHEAD_BYTES = 64 << 20
 
@@ -75,13 +80,16 @@ def band_rows(width, height, renderer="raster", samples=1):
 
 
 def frame_bytes(width, height, renderer="raster", samples=1, vertices=0, triangles=0,
-                rows=None):
+                rows=None, maps=0, map_size=0):
     """An estimate of the peak memory a render of width x height allocates: its per-pixel
     buffers (pixel_bytes; of ``rows`` rows when it is rendered in bands of that many rows)
-    plus the per-vertex and per-triangle tables and a fixed overhead."""
+    plus the per-vertex and per-triangle tables, ``maps`` shadow maps of map_size x
+    map_size texels (the frame's, whatever its bands: shadows.map_count) and a fixed
+    overhead."""
     rows = height if rows is None else min(rows, height)
     return (width * rows * pixel_bytes(renderer, samples) + vertices * VERTEX_BYTES
-            + triangles * TRIANGLE_BYTES + OVERHEAD_BYTES)
+            + triangles * TRIANGLE_BYTES + OVERHEAD_BYTES
+            + (maps * MAP_TEXEL_BYTES + MAP_DRAW_BYTES) * map_size * map_size * (maps > 0))
 
 
 def _read(path):
@@ -143,16 +151,20 @@ def _size_text(n):
     return f"{n / (1 << 30):.1f} GB" if n >= 1 << 30 else f"{max(n, 0) / (1 << 20):.0f} MB"
 
 
-def check_memory(width, height, renderer, samples=1, vertices=0, triangles=0, rows=None):
-    """LuxelError when the frame's estimated memory (in bands of ``rows`` rows, if given)
-    exceeds what the process can get."""
-    need = frame_bytes(width, height, renderer, samples, vertices, triangles, rows)
+def check_memory(width, height, renderer, samples=1, vertices=0, triangles=0, rows=None,
+                 maps=0, map_size=0):
+    """LuxelError when the frame's estimated memory (in bands of ``rows`` rows, if given;
+    with ``maps`` shadow maps of map_size² texels) exceeds what the process can get."""
+    need = frame_bytes(width, height, renderer, samples, vertices, triangles, rows, maps,
+                       map_size)
     have, source = available_memory()
     if need > have:
         how = f" in bands of {rows} rows" if rows is not None and rows < height else ""
-        raise LuxelError(f"render: a {width}x{height} frame{how} needs about "
+        shadows = f" with {maps} shadow maps of {map_size}x{map_size}" if maps else ""
+        smaller = " or its shadow maps" if maps else ""
+        raise LuxelError(f"render: a {width}x{height} frame{how}{shadows} needs about "
                          f"{_size_text(need)} of memory, more than the {_size_text(have)} "
-                         f"this process can get ({source}); render it smaller")
+                         f"this process can get ({source}); render it{smaller} smaller")
 
 
 def _whole(name, value, low, high):
@@ -278,12 +290,19 @@ def checked_job(caller, *args, rows=None):
     arguments with the same function. rows: the rows of a band, when the frame is
     rendered in bands (its memory is then one band's)."""
     try:
-        return _checked(*args, rows=rows)
+        job = _checked(*args, rows=rows)
     except LuxelError as exc:
-        message = str(exc)
-        if caller != "render" and message.startswith("render:"):
-            message = caller + ":" + message[len("render:"):]
-        raise LuxelError(message) from None
+        raise _named(exc, caller) from None
+    job["caller"] = caller
+    return job
+
+
+def _named(exc, caller):
+    """The LuxelError ``exc`` of render's checks, naming ``caller`` instead."""
+    message = str(exc)
+    if caller != "render" and message.startswith("render:"):
+        message = caller + ":" + message[len("render:"):]
+    return LuxelError(message)
 
 
 def _checked(scene, camera, width, height, shading, specular, cull_backfaces, renderer,
@@ -358,6 +377,13 @@ def run_bands(job, bands, progress=None, terms=None):
             yield first, Frame(color, depth, face_id, None, renderer="raytrace")
         return
     draw = draw.for_camera(camera, width / height)  # infinite planes, as quads in view
+    if job.get("shadow_maps") is not None and len(draw.lights):  # the maps' memory too
+        try:
+            check_memory(width, height, "raster", job["samples"], len(draw.positions),
+                         len(draw.faces), max(end - first for first, end in bands),
+                         shadow_maps.map_count(draw.lights), job["shadow_maps"][0])
+        except LuxelError as exc:
+            raise _named(exc, job.get("caller", "render")) from None
     frames = raster_bands(draw, camera, width, height, job["mode"], job["specular_model"],
                           job["cull_backfaces"], background, bands, job["samples"],
                           job["edge_rgb"], terms, job.get("shadow_maps"))

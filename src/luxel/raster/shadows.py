@@ -29,7 +29,7 @@ from .. import transforms as T
 from .._numba.buffers import frame_buffers
 from ..errors import LuxelError
 from ..shading.illumination import (AREA, DIRECTIONAL, LIGHT_DIRECTION, LIGHT_POSITION,
-                                    LIGHT_SPOT_COS, LIGHT_TYPE, POINT)
+                                    LIGHT_SPOT_COS, LIGHT_TYPE, POINT, SPOT)
 
 SHADOW_FILTERS = {"none": 0, "pcf": 1}
 PCF = 1
@@ -38,6 +38,17 @@ MAX_SIZE = 16384
 BIAS_CONSTANT = 1.0   # texels
 BIAS_SLOPE = 1.0      # texels per unit of tan θ (doubled with PCF)
 MAX_SLOPE = 10.0      # tan θ is capped here (about 84°): grazing light adds no more bias
+
+# How a light's shadow is mapped: a cube map (six 90° perspective maps) around its position,
+# one perspective map from its position down its axis over its cone, or one orthographic
+# map along its direction over the scene.
+CUBE_MAP, PERSPECTIVE_MAP, ORTHOGRAPHIC_MAP = 0, 1, 2
+#: Each light type's map (an area light's is its centre's: the hard shadow of the point
+#: light it is shaded as). A new light type adds its row here; the kernels see map kinds.
+MAP_KIND = {POINT: CUBE_MAP, AREA: CUBE_MAP, SPOT: PERSPECTIVE_MAP,
+            DIRECTIONAL: ORTHOGRAPHIC_MAP}
+#: How many maps a map kind draws.
+MAP_COUNT = {CUBE_MAP: 6, PERSPECTIVE_MAP: 1, ORTHOGRAPHIC_MAP: 1}
 
 # A cube map's faces, in the order light_visibility picks them (+x, −x, +y, −y, +z, −z):
 # the direction each looks and an up vector not parallel to it.
@@ -63,6 +74,17 @@ def check_filter(name):
     return SHADOW_FILTERS[name]
 
 
+def map_kinds(lights):
+    """int64 (n_lights,): each packed light's map kind (MAP_KIND)."""
+    return np.array([MAP_KIND[int(light[LIGHT_TYPE])] for light in lights], np.int64)
+
+
+def map_count(lights):
+    """How many shadow maps the packed ``lights`` have at most: six for a cube map (a face
+    that sees none of the scene is left out), one else."""
+    return int(sum(MAP_COUNT[kind] for kind in map_kinds(lights)))
+
+
 def _up_for(direction):
     return (0.0, 1.0, 0.0) if abs(direction[1]) < 0.9 else (1.0, 0.0, 0.0)
 
@@ -71,9 +93,9 @@ def _views(light, centre, radius):
     """[(view_projection, perspective, near, far, texel per unit distance (perspective) or
     texel size (orthographic) for a 1-texel map)] of one packed light: one map, or a point
     light's six cube faces (None for a face that sees none of the scene)."""
-    kind = int(light[LIGHT_TYPE])
+    kind = MAP_KIND[int(light[LIGHT_TYPE])]
     D = light[LIGHT_DIRECTION:LIGHT_DIRECTION + 3]
-    if kind == DIRECTIONAL:
+    if kind == ORTHOGRAPHIC_MAP:
         eye = centre - 2.0 * radius * D
         view = T.look_at(eye, centre, _up_for(D))
         near, far = 0.5 * radius, 3.5 * radius
@@ -82,7 +104,7 @@ def _views(light, centre, radius):
     Q = light[LIGHT_POSITION:LIGHT_POSITION + 3]
     reach = float(np.linalg.norm(centre - Q)) + radius
     near, far = max(reach - 2.0 * radius, 1e-3 * reach), 1.01 * reach
-    if kind == POINT or kind == AREA:  # (an area light: its centre's hard shadow)
+    if kind == CUBE_MAP:
         return [(T.perspective(math.pi / 2, 1.0, near, far) @ T.look_at(Q, Q + np.array(d), up),
                  1.0, near, far, 2.0)
                 if _face_sees(np.array(d, float), np.array(up, float), centre - Q, radius)
@@ -107,9 +129,9 @@ def shadow_maps(draw, size, filter_code, rasterize_depth):
     the shading kernels take: (depth float32 (M, size, size) window depth, 1.0 where
     nothing is seen; view_projection float64 (M, 4, 4); params float64 (M, 4):
     perspective flag, near, far, texel (world units per texel: per unit of distance for a
-    perspective map); maps_of int64 (n_lights, 6), each light's map (column 0), or a
-    point light's cube face k's map (column k, CUBE_FACES' order), −1 for none; filter
-    0 none | 1 pcf).
+    perspective map); maps_of int64 (n_lights, 6), each light's map (column 0), or its
+    cube face k's map (column k, CUBE_FACES' order), −1 for none; map_kind int64
+    (n_lights,), each light's MAP_KIND; filter 0 none | 1 pcf).
 
     rasterize_depth(view_projection, width, height) → depth float32 (H, W): the image's
     own rasterizer (pipeline.depth_only), so the maps are drawn as the image is."""
@@ -131,7 +153,7 @@ def shadow_maps(draw, size, filter_code, rasterize_depth):
         depth[m] = rasterize_depth(vp, size, size)
         matrices[m] = vp
         params[m] = perspective, near, far, texel / size
-    return depth, matrices, params, maps_of, filter_code
+    return depth, matrices, params, maps_of, map_kinds(draw.lights), filter_code
 
 
 @njit(cache=True, inline="always")
@@ -151,9 +173,9 @@ def light_visibility(shadow, light_index, light, P, N):
     normal N) by its shadow maps: 1 lit, 0 occluded, between with PCF. A point outside the
     light's maps (beyond a spot's cone, nearer than the near plane) counts as lit: nothing
     in the maps lies between it and the light."""
-    depth, matrices, params, maps_of, filter_code = shadow
-    kind = int(light[LIGHT_TYPE])
-    if kind == DIRECTIONAL:
+    depth, matrices, params, maps_of, map_kind, filter_code = shadow
+    kind = map_kind[light_index]
+    if kind == ORTHOGRAPHIC_MAP:  # along the light's direction
         L = (-light[LIGHT_DIRECTION], -light[LIGHT_DIRECTION + 1], -light[LIGHT_DIRECTION + 2])
         m = maps_of[light_index, 0]
     else:
@@ -164,7 +186,7 @@ def light_visibility(shadow, light_index, light, P, N):
         if d == 0.0:
             return 1.0
         L = (tx / d, ty / d, tz / d)
-        m = maps_of[light_index, _cube_face(-tx, -ty, -tz) if kind == POINT or kind == AREA else 0]
+        m = maps_of[light_index, _cube_face(-tx, -ty, -tz) if kind == CUBE_MAP else 0]
         if m < 0:  # a cube face that sees none of the scene
             return 1.0
     c = abs(N[0] * L[0] + N[1] * L[1] + N[2] * L[2])
