@@ -50,7 +50,7 @@ def outcode(x, y, z, w, guard):
     return code
 
 
-@njit(cache=True)  # serial: a few ns per face, and a parallel kernel costs ~0.6 s to compile
+@njit(cache=True)  # serial: a few ns per face, where a parallel kernel costs its compile
 def classify_triangles(codes, faces):
     """INSIDE / CLIPPED / OUTSIDE per face from its corners' outcodes (V,) → int8 (F,):
     outside when all three corners are outside one same plane, clipped when any corner is

@@ -17,6 +17,7 @@ from numba import njit, prange
 
 from .. import transforms as T
 from .._numba.buffers import frame_buffers
+from .._numba.signatures import read_only
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, bin_triangles, rasterize_tiles,
@@ -228,6 +229,9 @@ def window_stage(draw, view_projection, width, height):
         new_window, new_fixed = viewport_stage(new_vertices, width, height)
         window, fixed = np.concatenate([window, new_window]), np.concatenate([fixed, new_fixed])
     tri_material, uv = raster_attributes(draw, triangles, len(clip), corner_bary, source)
+    # Unclipped, these are the DrawList's read-only arrays, clipped fresh ones: read-only
+    # either way, so the raster kernels compile once (_numba/signatures.py).
+    triangles, tri_material, uv = read_only(triangles, tri_material, uv)
     return clip, (window, fixed, triangles, skip, source, tri_material, uv)
 
 

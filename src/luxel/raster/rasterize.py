@@ -38,8 +38,8 @@ SUBPIXEL = 1 << SUBPIXEL_BITS
 # (face, depth, coverage: 12 bytes a pixel, 368 KB at 1920 wide) stay in the core's cache
 # from its clear to its last triangle, and its rows are whole runs of memory, which the CPU
 # streams; 64x64 tiles touched 64 short pieces of rows each, every piece a wait on memory
-# (clearing them tile by tile took 4x as long as row by row, so they needed a pass of
-# their own). On the dragon the rasterizer takes 0.82-0.92x the time with bands.
+# (clearing them tile by tile was several times slower than row by row, so they needed a
+# pass of their own; docs/performance.md).
 # Multisampled, a tile is TILE_WIDTH samples wide (TILE_WIDTH / N pixels), so that its
 # buffers take the same bytes: 1920 pixels x 4 samples x 16 rows of faces and depths
 # (1 MB) overflowed the 512 KB cache, and the multisampled frame waited on memory.

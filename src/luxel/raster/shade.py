@@ -25,6 +25,7 @@ import numpy as np
 from numba import njit, prange
 
 from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
+from ..scene.camera import PACKED_EYE, PACKED_FORWARD, PACKED_ORTHOGRAPHIC
 from ..scene.scene import VERTEX_NORMAL, VERTEX_POSITION, VERTEX_UV
 from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, LT_SPECULAR,
                                     MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T,
@@ -49,10 +50,12 @@ def _row3(a, i, first):
 
 @njit(cache=True, inline="always")  # per fragment: no call, no reference counts
 def view_vector(camera, P):
-    """V, unit, from P towards the viewer; camera = (eye (3), forward (3), orthographic)."""
-    if camera[6] != 0.0:
-        return (-camera[3], -camera[4], -camera[5])
-    return normalize((camera[0] - P[0], camera[1] - P[1], camera[2] - P[2]))
+    """V, unit, from P towards the viewer; camera: Camera.pack()'s (PACKED_* offsets)."""
+    if camera[PACKED_ORTHOGRAPHIC] != 0.0:
+        f = PACKED_FORWARD
+        return (-camera[f], -camera[f + 1], -camera[f + 2])
+    e = PACKED_EYE
+    return normalize((camera[e] - P[0], camera[e + 1] - P[1], camera[e + 2] - P[2]))
 
 
 @njit(cache=True)
@@ -330,7 +333,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
 # Gouraud's slot_of entries: block << ROW_BITS | row in that block's table. A block lists
 # at most 3 corners for each of its BLOCK_ROWS x 16384 pixels (< 2^19 rows), and an image
 # has at most 16384 / BLOCK_ROWS = 2048 blocks (2^11), so both fit in an int32: half the
-# memory of int64 to look up (1.75 MB for the dragon), 0.96-0.99x Gouraud's step there.
+# memory of int64 to look up (docs/performance.md).
 ROW_BITS = 19
 ROW_MASK = (1 << ROW_BITS) - 1
 
@@ -558,7 +561,7 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
 
 # One parallel kernel per mode: inlined with its mode a constant, shade_fragments keeps only
 # that mode's step, so a program that renders in one mode compiles one (on the first run,
-# compiling all three steps into one kernel cost 2.5 s of a cold start).
+# compiling all three steps into one kernel cost seconds of a cold start).
 @njit(cache=True, parallel=True)
 def shade_flat(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table, n_levels,
               background, terms, band):

@@ -9,6 +9,10 @@ from .. import transforms as T
 from ..errors import LuxelError
 from .fields import Field, table
 
+#: Where Camera.pack puts what the shading kernels need for V: eye (3), forward (3), and
+#: 1.0 for an orthographic camera (whose V is -forward everywhere), else 0.0.
+PACKED_EYE, PACKED_FORWARD, PACKED_ORTHOGRAPHIC, PACKED_SIZE = 0, 3, 6, 7
+
 
 class Camera:
     """A perspective camera: gluLookAt(eye, target, up) and gluPerspective(fovy, aspect, near, far).
@@ -60,7 +64,7 @@ class Camera:
         return d / np.linalg.norm(d)
 
     def pack(self):
-        """float64[7]: eye (3), forward (3), 1.0 if orthographic — what the shading kernels need for V."""
+        """float64 (PACKED_SIZE,): what the shading kernels need for V, at the PACKED_* offsets."""
         return np.concatenate([self.eye, self.forward, [1.0 if self.orthographic else 0.0]])
 
     def __repr__(self):

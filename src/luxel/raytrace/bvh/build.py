@@ -5,6 +5,7 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
+from ..._numba.signatures import read_only
 from ...errors import LuxelError
 
 
@@ -291,12 +292,6 @@ def _gather_triangles(positions, faces, order):
     return tri
 
 
-def _read_only(a):
-    view = a.view()
-    view.flags.writeable = False
-    return view
-
-
 def build_bvh(positions, faces, leaf_size=LEAF_SIZE, bins=BINS, c_trav=C_TRAV):
     """Build the BVH of triangles ``faces`` (int (F, 3)) over ``positions`` (float (V, 3)).
 
@@ -323,10 +318,9 @@ def build_bvh(positions, faces, leaf_size=LEAF_SIZE, bins=BINS, c_trav=C_TRAV):
     if int(bins) < 2 or int(leaf_size) < 1 or not float(c_trav) >= 0.0:
         raise LuxelError(f"build_bvh: need bins >= 2, leaf_size >= 1, c_trav >= 0 "
                          f"(got {bins}, {leaf_size}, {c_trav})")
-    # Read-only views either way: Numba types read-only and writable arrays apart, so a
-    # scene with analytic spheres (its remaining faces a writable copy) and one without
-    # (the DrawList's read-only faces) compiled the build twice.
-    positions, faces = _read_only(positions), _read_only(faces)
+    # Read-only either way (_numba/signatures.py): a scene with analytic spheres passes a
+    # writable copy of the remaining faces, one without the DrawList's read-only faces.
+    positions, faces = read_only(positions, faces)
     lo, hi, first, count, order, n = _build(positions, faces, int(leaf_size), int(bins),
                                             float(c_trav))
     tri = _gather_triangles(positions, faces, order)
