@@ -124,9 +124,10 @@ def _texture(material, plane_offset=None):
 
 
 def _mesh2(node, M, material):
-    from luxel.scene.scene import _transform_normals, _transform_points
+    from luxel.scene.scene import _transform_normals
+    from luxel.transforms import transform_points
     mesh = node.mesh
-    P = _transform_points(M, mesh.positions)
+    P = transform_points(M, mesh.positions)
     N = _transform_normals(M, mesh.normals)
     faces = mesh.faces[:, ::-1] if np.linalg.det(M[:3, :3]) < 0 else mesh.faces
     uv = mesh.uvs if mesh.uvs is not None else np.zeros((len(P), 2))
