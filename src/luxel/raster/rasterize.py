@@ -20,7 +20,7 @@ Window y points up: pixel row j (from the bottom) is image row H − 1 − j.
 
 Depth z_w is affine in the window, so it is interpolated with the screen-space
 barycentrics λi directly (as one plane per triangle). The perspective-correct
-barycentrics that shading needs are not stored: shade.py recomputes them from the
+barycentrics that shading needs are not stored: interpolate.py recomputes them from the
 face and the pixel (``perspective_barycentrics``), so the fragment buffer stays small.
 """
 
