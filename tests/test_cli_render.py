@@ -481,7 +481,9 @@ def test_first_run_hint_names_the_wait_only_when_kernels_must_compile(monkeypatc
     import luxel._numba.jitcache as jitcache
 
     monkeypatch.setattr(jitcache, "compiled", lambda kernel: False)
-    for renderer, seconds in (("raster", "15"), ("raytrace", "25")):
+    from luxel.commands.progress import FIRST_COMPILE_SECONDS
+    for renderer in ("raster", "raytrace"):
+        seconds = FIRST_COMPILE_SECONDS[renderer]
         hint = cli._first_run_hint(renderer, "gouraud")
         assert hint == f" (first run: compiling, ~{seconds} s)"
     assert cli._first_run_hint("raster", "phong", seconds=20) == " (first run: compiling, ~20 s)"

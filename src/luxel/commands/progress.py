@@ -29,22 +29,28 @@ def _progress_console():
     return console if console.is_terminal else None
 
 
+#: What a first render waits on Numba, in seconds, as the README's "First run" gives it (a
+#: fresh cache, measured on the idle 2-core development machine): one raster render, the
+#: demo's three shading modes, one ray-traced render.
+FIRST_COMPILE_SECONDS = {"raster": 35, "demo": 50, "raytrace": 75}
+
+
 def _first_run_hint(renderer, shading, seconds=None):
     """' (first run: compiling, ~N s)' when the kernels this render needs are not compiled
-    yet, else '' (a first render waits 13-25 s on Numba, with nothing else to show for it).
-    seconds: how long to announce (default: one render's compile, as the README gives it)."""
+    yet, else '' (a first render waits on Numba, with nothing else to show for it).
+    seconds: how long to announce (default: one render's, FIRST_COMPILE_SECONDS)."""
     from .._numba.jitcache import compiled
 
     if renderer == "raster":
         from ..raster.edges import draw_edges
         from ..raster.shade import SHADERS, SHADING_MODES
-        kernel, typical = SHADERS.get(SHADING_MODES[shading], draw_edges), 15
+        kernel = SHADERS.get(SHADING_MODES[shading], draw_edges)
     else:
         from ..raytrace.trace import render_rows
-        kernel, typical = render_rows, 25
+        kernel = render_rows
     if compiled(kernel):
         return ""
-    return f" (first run: compiling, ~{seconds or typical} s)"
+    return f" (first run: compiling, ~{seconds or FIRST_COMPILE_SECONDS[renderer]} s)"
 
 
 class _Spinner:

@@ -10,7 +10,8 @@ from ..errors import LuxelError
 from ..image import image_format
 from .options import (RENDER_SHADINGS, SCENE_FILE, SHADINGS, _WRITTEN, _check_output, _write,
                       option)
-from .progress import _first_run_hint, _progress_console, _RayProgress, _Spinner
+from .progress import (FIRST_COMPILE_SECONDS, _first_run_hint, _progress_console, _RayProgress,
+                       _Spinner)
 from .scenes import _load_scene, _scene_at, pick_camera
 
 @click.command(short_help="Render one sphere under flat, Gouraud and Phong shading, side by side.")
@@ -49,8 +50,9 @@ def demo(output, width, height, specular, srgb, shading):
                           console=console, transient=True) as bar:
                 task = bar.add_task("rendering", total=3)
 
-                hint = next(filter(None, (_first_run_hint("raster", mode, seconds=20)
-                                          for mode in SHADINGS)), "")  # three modes
+                demo_seconds = FIRST_COMPILE_SECONDS["demo"]  # three modes
+                hint = next(filter(None, (_first_run_hint("raster", mode, seconds=demo_seconds)
+                                          for mode in SHADINGS)), "")
 
                 def progress(done, total, label):
                     bar.update(task, completed=done, total=total,
