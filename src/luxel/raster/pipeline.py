@@ -17,12 +17,12 @@ from numba import njit, prange
 
 from .. import transforms as T
 from .._numba.buffers import frame_buffers
+from .._numba.schedule import interleaved
 from .._numba.signatures import read_only
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, bin_triangles, rasterize_tiles,
                         sample_offsets, setup_triangles, tile_shift)
-from .._numba.schedule import interleaved
 from .edges import draw_edges
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
 from .shadows import shadow_maps
@@ -45,7 +45,7 @@ class Fragments:
     faces (or a face and none), mixed is True and its samples' faces are sample_face's
     columns i·N + k (written only there: elsewhere every sample saw face). The per-sample
     depths stay in the rasterizer's tiles. The perspective-correct barycentrics of a pixel
-    in its face follow from the face and the pixel (shade.perspective_barycentrics).
+    in its face follow from the face and the pixel (interpolate.perspective_barycentrics).
     """
 
     face: np.ndarray

@@ -50,7 +50,7 @@ class TraceOptions(NamedTuple):
     """How `trace` follows a ray. spread and width0 describe a pixel's ray cone (radians
     per unit distance, world width at the eye); see_through: some texture has alpha
     (cut-outs are possible); opaque_triangles: every triangle's kt is 0 (shadow rays'
-    shortcut, trace.transmission)."""
+    shortcut, shadows.transmission)."""
     max_depth: int
     specular_model: int
     shadows: bool

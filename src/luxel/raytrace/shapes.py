@@ -1,7 +1,7 @@
 """Analytic shapes other than spheres, traced exactly: infinite planes and boxes.
 
 Each is one float64 row of a (K, SHAPE_SIZE) table (`pack_plane`, `pack_box`), so one
-loop over the table finds the nearest one (trace.nearest_hit) whatever the mix:
+loop over the table finds the nearest one (hits.nearest_hit) whatever the mix:
 
 - an infinite plane n . x = offset (the primitive ``infinite_plane`` under its node's
   transform): normal, offset, the planar (u, v) frame (origin and the dual axes U*, V*:
@@ -133,7 +133,7 @@ def intersect_shape(row, o, d, tmin, tmax):
 @njit(cache=True, inline="always")
 def shape_point(row, face, o, d, t):
     """The hit point o + t d put back on the surface (its error then a few ulps of the
-    shape's own numbers, whatever the ray's origin), and M, their magnitude (trace.OFFSET)."""
+    shape's own numbers, whatever the ray's origin), and M, their magnitude (shadows.OFFSET)."""
     P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
     if row[SHAPE_TYPE] == PLANE:
         n = (row[PLANE_NORMAL], row[PLANE_NORMAL + 1], row[PLANE_NORMAL + 2])
