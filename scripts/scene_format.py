@@ -1,7 +1,7 @@
 """Write docs/scene-format.md, the scene file format's reference, from the code itself: the
 format's description (the docstring of `luxel.scene.io`) and a table per scene type made
-from its field table (`FIELDS` of the cameras, lights and Material: key, kind, unit, range,
-default), the primitives' keyword parameters and the texture constructors' signatures. So
+from its field table (`FIELDS` of the cameras, lights and Material, `primitives.FIELDS` and
+`textures.CHECKER_FIELDS`: key, kind, unit, range, default). So
 the reference cannot drift from what the reader accepts; tests/test_scene_format.py
 checks that the committed file is what this script writes.
 
@@ -39,14 +39,6 @@ def _fields_table(fields):
     return "\n".join(rows)
 
 
-def _signature_table(function, skip=()):
-    rows = ["| key | default |", "|---|---|"]
-    for p in inspect.signature(function).parameters.values():
-        if p.name not in skip:
-            rows.append(f"| `{p.name}` | {_shown(p.default)} |")
-    return "\n".join(rows)
-
-
 def _first_line(obj):
     return " ".join((inspect.getdoc(obj) or "").split("\n\n")[0].split())
 
@@ -67,7 +59,7 @@ def document():
     from luxel.scene.camera import Camera, OrthographicCamera
     from luxel.scene.lights import LIGHT_TYPES
     from luxel.scene.materials import Material
-    from luxel.shading.textures import Texture
+    from luxel.shading.textures import CHECKER_FIELDS, MAX_SIZE
 
     out = ["# The scene file format",
            "",
@@ -98,8 +90,9 @@ def document():
             "- `file:` an image file `lx.Texture.load` reads (PNG, JPEG, ...).",
             "- `pixels:` rows of texels, the top row first; a texel is [r, g, b], "
             "[r, g, b, a] or one grey level, in [0, 1].",
-            "- `checker:` the keyword arguments of `lx.Texture.checker`:", "",
-            _signature_table(Texture.checker), "",
+            "- `checker:` the keyword arguments of `lx.Texture.checker` (at most "
+            f"{MAX_SIZE} texels per side: squares x texels_per_square):", "",
+            _fields_table(CHECKER_FIELDS), "",
             "### Meshes (`meshes:`, by name): one of `primitive:`, `file:` or `positions:`", "",
             "- `file:` a mesh file (OBJ, PLY, STL, OFF, glTF/GLB), with `weld: true` for "
             "normals over welded positions.",
@@ -108,7 +101,7 @@ def document():
     for name in primitives.__all__:
         function = getattr(primitives, name)
         out += [f"#### `primitive: {name}`", "", _first_line(function), "",
-                _signature_table(function), ""]
+                _fields_table(primitives.FIELDS[name]), ""]
     return "\n".join(out).rstrip("\n") + "\n"
 
 

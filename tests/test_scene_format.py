@@ -81,3 +81,65 @@ def test_the_schema_has_each_table_s_keys_in_order():
     for what, cls in TYPES.items():
         keys = [k for k in models[what].model_fields if k != "type"]
         assert keys == list(cls.FIELDS), what
+
+
+# Primitives and the checker texture: their tables (primitives.FIELDS, CHECKER_FIELDS)
+# are their functions' parameters, in order; each bound is enforced by the function (in its
+# own words) and so by the file reader, which names the key's place.
+from luxel.geometry import primitives  # noqa: E402
+from luxel.shading.textures import CHECKER_FIELDS  # noqa: E402
+
+PRIMITIVE_BOUNDS = [(name, f) for name, fields in primitives.FIELDS.items()
+                    for f in fields.values() if f.bounds]
+#: What a value at a bound needs beside it to be valid (the torus's tube is the thinner).
+_BESIDE = {("torus", "major_radius"): {"minor_radius": 1e-10}}
+
+
+def test_each_primitive_s_table_is_its_parameters_in_order():
+    import inspect
+
+    from luxel.scene.io import schema
+
+    assert list(primitives.FIELDS) == primitives.__all__
+    for name, fields in primitives.FIELDS.items():
+        params = inspect.signature(getattr(primitives, name)).parameters
+        assert list(fields) == list(params), name
+        assert [f.default for f in fields.values()] == [p.default for p in params.values()]
+        assert [k for k in schema._PRIMITIVES[name].model_fields if k != "primitive"] == \
+            list(fields), name
+    params = inspect.signature(lx.Texture.checker).parameters
+    assert list(CHECKER_FIELDS) == list(params) == list(schema._CheckerArgs.model_fields)
+
+
+@pytest.mark.parametrize("name, field", PRIMITIVE_BOUNDS,
+                         ids=[f"{n} {f.key}" for n, f in PRIMITIVE_BOUNDS])
+def test_each_primitive_bound_is_enforced_by_the_function_and_the_reader(tmp_path, name, field):
+    function = getattr(primitives, name)
+    beside = _BESIDE.get((name, field.key), {})
+    for op, bound in field.bounds.items():
+        if field.kind == "count":
+            outside, inside = (bound - 1, bound) if op == "ge" else (bound + 1, None)
+        else:
+            outside, inside = bound, bound + 1e-9      # lengths: the open end "> 0"
+        with pytest.raises(lx.LuxelError, match=rf"^{name}: {field.key} must be "):
+            function(**{field.key: outside})
+        path = tmp_path / "s.yaml"
+        path.write_text(f"meshes:\n  a: {{primitive: {name}, {field.key}: {outside}}}\n")
+        with pytest.raises(lx.LuxelError, match=rf"meshes\.a\.{field.key}: {name}: "
+                                                rf"{field.key} must be "):
+            lx.Scene.from_file(path)
+        if inside is not None:  # (the largest counts make meshes too big for a test)
+            function(**{field.key: inside}, **beside)
+
+
+@pytest.mark.parametrize("key", [k for k, f in CHECKER_FIELDS.items() if f.bounds])
+def test_each_checker_bound_is_enforced_by_the_constructor_and_the_reader(tmp_path, key):
+    low = CHECKER_FIELDS[key].bounds["ge"]
+    with pytest.raises(lx.LuxelError, match=rf"^Texture.checker: {key} must be a whole number "
+                                            rf">= {low}, got {low - 1}$"):
+        lx.Texture.checker(**{key: low - 1})
+    lx.Texture.checker(**{key: low})
+    path = tmp_path / "s.yaml"
+    path.write_text(f"textures:\n  c: {{checker: {{{key}: {low - 1}}}}}\n")
+    with pytest.raises(lx.LuxelError, match=rf"textures\.c\.checker\.{key}: must be >= {low}"):
+        lx.Scene.from_file(path)

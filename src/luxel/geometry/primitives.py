@@ -30,40 +30,47 @@ from luxel import _check
 from luxel._check import shown
 from luxel.errors import LuxelError
 from luxel.geometry.mesh import Mesh
+from luxel.scene.fields import Field, table
 
 __all__ = ["sphere", "cube", "plane", "cylinder", "cone", "torus", "infinite_plane"]
 
 
 # ----------------------------------------------------------------- validation
-def _length(fn: str, name: str, value) -> float:
-    """A finite number > 0, or LuxelError."""
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        x = math.nan
-    if isinstance(value, bool) or not (math.isfinite(x) and x > 0.0):
-        raise LuxelError(f"{fn}: {name} must be a finite number > 0, got {shown(value)}")
-    return x
-
-
 #: The most segments a primitive has along one direction (slices, stacks, segments,
 #: major_segments, minor_segments): checked before anything is allocated. A sphere of
 #: 4096 x 4096 has 33.5 million triangles, about 1.6 GB of mesh and frame tables.
 MAX_SEGMENTS = 4096
 
 
-def _count(fn: str, name: str, value, minimum: int) -> int:
-    """An integer in [minimum, MAX_SEGMENTS], or LuxelError."""
-    try:
-        n = operator.index(value)
-    except TypeError:
-        n = None
-    if isinstance(value, bool) or n is None or n < minimum:
-        raise LuxelError(f"{fn}: {name} must be an integer >= {minimum}, got {shown(value)}")
-    if n > MAX_SEGMENTS:
-        raise LuxelError(f"{fn}: {name} must be at most {MAX_SEGMENTS} (primitives."
-                         f"MAX_SEGMENTS), got {shown(value)}")
-    return int(n)
+def _arg(fn: str, key: str, value):
+    """``value`` checked against its field in ``FIELDS[fn]`` (kind and range), or LuxelError:
+    a length a finite number in its range, a segment count an integer in its range, a unit
+    vector normalised, a flag a bool."""
+    f = FIELDS[fn][key]
+    if f.kind == "number":
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            x = math.nan
+        if isinstance(value, bool) or not (math.isfinite(x) and f.admits(x)):
+            rng = " " + f.range_text() if f.bounds else ""
+            raise LuxelError(f"{fn}: {key} must be a finite number{rng}, got {shown(value)}")
+        return x
+    if f.kind == "count":
+        try:
+            n = operator.index(value)
+        except TypeError:
+            n = None
+        if isinstance(value, bool) or n is None or n < f.bounds["ge"]:
+            raise LuxelError(f"{fn}: {key} must be an integer >= {f.bounds['ge']}, "
+                             f"got {shown(value)}")
+        if n > f.bounds["le"]:
+            raise LuxelError(f"{fn}: {key} must be at most {MAX_SEGMENTS} (primitives."
+                             f"MAX_SEGMENTS), got {shown(value)}")
+        return int(n)
+    if f.kind == "unit":
+        return _check.unit(fn, key, value)
+    return bool(value)  # "flag"
 
 
 # -------------------------------------------------------------------- helpers
@@ -132,9 +139,9 @@ def sphere(radius=1.0, slices=32, stacks=16) -> Mesh:
 
     Vertices: 2 slices + (stacks - 1)(slices + 1); triangles: 2 slices (stacks - 1).
     """
-    r = _length("sphere", "radius", radius)
-    ns = _count("sphere", "slices", slices, 3)
-    nt = _count("sphere", "stacks", stacks, 2)
+    r = _arg("sphere", "radius", radius)
+    ns = _arg("sphere", "slices", slices)
+    nt = _arg("sphere", "stacks", stacks)
 
     u, sx, sz = _longitude(ns)
     v = np.arange(1, nt) / nt                                  # interior rings
@@ -171,7 +178,7 @@ def cube(size=2.0) -> Mesh:
     [0, 1]² upright seen from outside: the side faces with v up +y, the top
     with v towards -z, the bottom with v towards +z.
     """
-    edge = _length("cube", "size", size)
+    edge = _arg("cube", "size", size)
     h = 0.5 * edge
     # (normal, u direction, v direction) per face, with u x v = normal.
     frames = np.array([
@@ -202,9 +209,9 @@ def plane(width=2.0, depth=2.0, segments=1) -> Mesh:
     u runs along +x and v along -z, so seen from +y with -z up the image it
     is upright. Vertices: (segments + 1)²; triangles: 2 segments².
     """
-    w = _length("plane", "width", width)
-    d = _length("plane", "depth", depth)
-    n = _count("plane", "segments", segments, 1)
+    w = _arg("plane", "width", width)
+    d = _arg("plane", "depth", depth)
+    n = _arg("plane", "segments", segments)
     t = np.arange(n + 1) / n
     u, v = np.meshgrid(t, t)                                    # rows: v, columns: u
     u, v = u.ravel(), v.ravel()
@@ -222,9 +229,10 @@ def cylinder(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
     v = 0 at the bottom to 1 at the top. With `caps`, each end is a flat
     disc with its own vertices (normal ±y, planar UVs; see `_cap`).
     """
-    r = _length("cylinder", "radius", radius)
-    h = _length("cylinder", "height", height)
-    ns = _count("cylinder", "slices", slices, 3)
+    r = _arg("cylinder", "radius", radius)
+    h = _arg("cylinder", "height", height)
+    ns = _arg("cylinder", "slices", slices)
+    caps = _arg("cylinder", "caps", caps)
     u, sx, sz = _longitude(ns)
     y = np.array([-0.5 * h, 0.5 * h])
     cols = ns + 1
@@ -236,7 +244,7 @@ def cylinder(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
         parts.append(_cap(sx, sz, y[1], r, True, offset=2 * cols))
         parts.append(_cap(sx, sz, y[0], r, False, offset=2 * cols + ns + 1))
     return _assemble(parts, "cylinder", {"primitive": "cylinder", "radius": r, "height": h,
-                                         "slices": ns, "caps": bool(caps)})
+                                         "slices": ns, "caps": caps})
 
 
 def cone(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
@@ -247,9 +255,10 @@ def cone(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
     slanted normal at the slice's middle angle); the base ring has v = 0.
     With `caps`, the base is a flat disc facing -y with its own vertices.
     """
-    r = _length("cone", "radius", radius)
-    h = _length("cone", "height", height)
-    ns = _count("cone", "slices", slices, 3)
+    r = _arg("cone", "radius", radius)
+    h = _arg("cone", "height", height)
+    ns = _arg("cone", "slices", slices)
+    caps = _arg("cone", "caps", caps)
     u, sx, sz = _longitude(ns)
     slant = math.hypot(h, r)
     base_p = np.stack([r * sx, np.full(ns + 1, -0.5 * h), r * sz], axis=1)
@@ -268,7 +277,7 @@ def cone(radius=1.0, height=2.0, slices=32, caps=True) -> Mesh:
     if caps:
         parts.append(_cap(sx, sz, -0.5 * h, r, False, offset=2 * ns + 1))
     return _assemble(parts, "cone", {"primitive": "cone", "radius": r, "height": h,
-                                     "slices": ns, "caps": bool(caps)})
+                                     "slices": ns, "caps": caps})
 
 
 def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments=24) -> Mesh:
@@ -280,14 +289,14 @@ def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments
     0.5 on the outer equator, 0.75 on top. Normals are exact.
     Vertices: (major_segments + 1)(minor_segments + 1).
     """
-    R = _length("torus", "major_radius", major_radius)
-    r = _length("torus", "minor_radius", minor_radius)
+    R = _arg("torus", "major_radius", major_radius)
+    r = _arg("torus", "minor_radius", minor_radius)
     if r >= R:
         raise LuxelError(
             f"torus: minor_radius must be < major_radius, got {minor_radius!r} >= {major_radius!r}"
         )
-    nu = _count("torus", "major_segments", major_segments, 3)
-    nv = _count("torus", "minor_segments", minor_segments, 3)
+    nu = _arg("torus", "major_segments", major_segments)
+    nv = _arg("torus", "minor_segments", minor_segments)
     u, sx, sz = _longitude(nu)
     v = np.arange(nv + 1) / nv
     phi = 2.0 * np.pi * v - np.pi
@@ -331,8 +340,8 @@ def infinite_plane(normal=(0, 1, 0), offset=0.0) -> Mesh:
     (`scene.DrawList.for_camera`). The Mesh itself is that quad's stand-in: a unit
     square about o.
     """
-    n = _check.unit("infinite_plane", "normal", normal)
-    d = _check.number("infinite_plane", "offset", offset)
+    n = _arg("infinite_plane", "normal", normal)
+    d = _arg("infinite_plane", "offset", offset)
     o, u, v = plane_frame(n, d)
     corner = np.array([[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]])
     positions = o + corner[:, :1] * u + corner[:, 1:] * v
@@ -340,3 +349,40 @@ def infinite_plane(normal=(0, 1, 0), offset=0.0) -> Mesh:
                 name="infinite_plane",
                 source={"primitive": "infinite_plane", "normal": [float(c) for c in n],
                         "offset": d})
+
+
+# ------------------------------------------------------------- field tables
+def _length(key, doc):
+    return Field(key, "number", doc, bounds={"gt": 0})
+
+
+def _segments(key, minimum, doc):
+    return Field(key, "count", doc, bounds={"ge": minimum, "le": MAX_SEGMENTS})
+
+
+_SLICES = _segments("slices", 3, "segments around the y axis")
+
+#: Each primitive's parameters (`luxel.scene.fields`): the scene file's keys under
+#: ``primitive: NAME``, their kinds, ranges and defaults (the function's own), which the
+#: functions check their arguments against and the schema and docs/scene-format.md use.
+FIELDS = {
+    "sphere": table(sphere, _length("radius", "the radius"), _SLICES,
+                    _segments("stacks", 2, "segments from pole to pole")),
+    "cube": table(cube, _length("size", "the edge's length (corners at ±size/2)")),
+    "plane": table(plane, _length("width", "the size along x"),
+                   _length("depth", "the size along z"),
+                   _segments("segments", 1, "quads along each side (segments² in all)")),
+    "cylinder": table(cylinder, _length("radius", "the radius"),
+                      _length("height", "the length along y, centred on the origin"), _SLICES,
+                      Field("caps", "flag", "whether both ends are closed by discs")),
+    "cone": table(cone, _length("radius", "the base disc's radius"),
+                  _length("height", "from the base (y = -height/2) to the apex"), _SLICES,
+                  Field("caps", "flag", "whether the base is closed by a disc")),
+    "torus": table(torus, _length("major_radius", "the tube's centre's distance from the y axis"),
+                   _length("minor_radius", "the tube's radius (< major_radius)"),
+                   _segments("major_segments", 3, "segments around the y axis"),
+                   _segments("minor_segments", 3, "segments around the tube")),
+    "infinite_plane": table(infinite_plane, Field("normal", "unit", "the side it faces"),
+                            Field("offset", "number", "its distance from the origin along "
+                                                      "normal: the plane normal · x = offset")),
+}

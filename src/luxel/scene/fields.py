@@ -1,4 +1,5 @@
-"""The fields of each scene type, declared once: a camera's, a light's, a material's.
+"""The fields of each scene type, declared once: a camera's, a light's, a material's, a
+primitive's, a checker texture's.
 
 A class lists its fields in ``FIELDS`` (`table`): the scene file's key, its kind (what
 values it takes), its unit, its range and a line of description; the default is the
@@ -11,6 +12,7 @@ from these tables; the constructors check their arguments against the same range
 
 import inspect
 import math
+import operator
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -28,9 +30,12 @@ KINDS = {
     "name": "a name",
     "wrap": "repeat, clamp or mirror, or [s, t]",
     "filter": "nearest, bilinear or trilinear",
+    "flag": "true or false",
+    "colours2": "2 colours, each 3 (RGB) or 4 (RGBA) numbers in [0, 1], or one grey level",
 }
 
 _OPS = {"gt": ">", "ge": ">=", "lt": "<", "le": "<="}
+_TESTS = {"gt": operator.gt, "ge": operator.ge, "lt": operator.lt, "le": operator.le}
 
 
 @dataclass(frozen=True)
@@ -75,6 +80,10 @@ class Field:
             out[end] = to(value)
             out[end + "_open"] = op in ("gt", "lt")
         return out
+
+    def admits(self, x):
+        """Whether the number ``x`` (in the file's unit) lies in the range."""
+        return all(_TESTS[op](x, value) for op, value in self.bounds.items())
 
     def range_text(self):
         """The range as the reference says it ('> 0 and <= 90'), '' for none."""

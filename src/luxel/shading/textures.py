@@ -50,6 +50,7 @@ import numpy as np
 from numba import njit
 
 from ..errors import LuxelError
+from ..scene.fields import Field, table
 
 # Wrap modes (per texture axis s = u, t = v).
 WRAP_REPEAT = 0
@@ -388,9 +389,12 @@ class Texture:
         Texel (0, 0) (bottom-left) has colors[0]; squares alternate colors[0], colors[1].
         colors: two RGB (or two RGBA) tuples in [0, 1].
         """
-        for label, value in (("squares", squares), ("texels_per_square", texels_per_square)):
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
-                raise LuxelError(f"Texture.checker: {label} must be a whole number >= 1, got {value!r}")
+        for key, value in (("squares", squares), ("texels_per_square", texels_per_square)):
+            f = CHECKER_FIELDS[key]
+            if (isinstance(value, bool) or not isinstance(value, (int, np.integer))
+                    or not f.admits(value)):
+                raise LuxelError(f"Texture.checker: {key} must be a whole number "
+                                 f"{f.range_text()}, got {value!r}")
         size = int(squares) * int(texels_per_square)
         if size > MAX_SIZE:
             raise LuxelError(f"Texture.checker: {squares} squares x {texels_per_square} texels = {size} "
@@ -432,6 +436,17 @@ class Texture:
     def __repr__(self):
         label = "" if self.name is None else f"{self.name!r}, "
         return f"Texture({label}{self.width}x{self.height}{', alpha' if self.has_alpha else ''})"
+
+
+#: `Texture.checker`'s parameters (`luxel.scene.fields`): the keys of a scene file's
+#: ``checker:``, which Texture.checker and the file's schema check and
+#: docs/scene-format.md lists (the size's limit, squares x texels_per_square <= MAX_SIZE,
+#: spans two fields and is the constructor's).
+CHECKER_FIELDS = table(
+    Texture.checker,
+    Field("squares", "count", "squares along each side", bounds={"ge": 1}),
+    Field("colors", "colours2", "the two colours; the bottom-left square has the first"),
+    Field("texels_per_square", "count", "each square's width in texels", bounds={"ge": 1}))
 
 
 def pack_textures(textures):

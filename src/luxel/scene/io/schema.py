@@ -3,7 +3,6 @@ refused with a did-you-mean), strict types and ranges, and a discriminated union
 choice (camera, light, texture, mesh, transform) that explains a value it cannot place."""
 
 import difflib
-import inspect
 from typing import Annotated, Literal, Optional, Union
 
 from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, Strict,
@@ -128,23 +127,43 @@ _WrapModes = Annotated[tuple[_WrapMode, _WrapMode], BeforeValidator(_wrap_pair)]
 _Filter = _named_choice("texture filter", tx.FILTERS)
 
 
+def _texel(v):
+    """A texel or checker colour: 3 (RGB) or 4 (RGBA) numbers, or one grey level."""
+    if _is_number(v):
+        return [v] * 3
+    if not isinstance(v, (list, tuple)):
+        raise _fail(f"expected a number (grey) or a list of 3 (RGB) or 4 (RGBA) numbers, "
+                    f"got {_got(v)}")
+    if len(v) not in (3, 4):
+        raise _fail(f"expected 3 (RGB) or 4 (RGBA) numbers, got {len(v)}")
+    return v
+
+
+_Texel = Annotated[tuple[_num(ge=0, le=1), ...], BeforeValidator(_texel)]
+
+
+_TwoColours = _seq(2, _Texel, what="colours")
+
+
 #: The pydantic type of each kind of field (`luxel.scene.fields.KINDS`) but "number" and
 #: "count", which are typed by their range.
 _KINDS = {"vector": _Vec3, "unit": _Vec3, "colour": _Colour, "triple": _seq(3, _num(ge=0)),
           "pair": _seq(2), "pair_or_number": _seq(2, scalar=True), "name": _Str,
-          "wrap": _WrapModes, "filter": _Filter}
+          "wrap": _WrapModes, "filter": _Filter, "flag": _Bool, "colours2": _TwoColours}
 
 
-def _fields_model(title, fields, type_name=None, type_optional=False):
+def _fields_model(title, fields, type_name=None, type_optional=False, tag="type", ranges=True):
     """The model of a scene type's field table (`luxel.scene.fields`): a key per Field, in
-    order, typed by its kind and range; after a ``type`` key when ``type_name`` is given
-    (``type_optional``: it may be left out)."""
+    order, typed by its kind and (with ``ranges``) its range; after a ``tag`` key (``type``)
+    when ``type_name`` is given (``type_optional``: it may be left out). Without ``ranges``
+    the constructor checks them, in its own words."""
     model = {}
     if type_name is not None:
-        model["type"] = (Literal[type_name], type_name if type_optional else ...)
+        model[tag] = (Literal[type_name], type_name if type_optional else ...)
     for f in fields.values():
-        kind = (_num(**f.bounds) if f.kind == "number" else
-                Annotated[int, Strict(), Field(**f.bounds)] if f.kind == "count" else
+        bounds = f.bounds if ranges else {}
+        kind = (_num(**bounds) if f.kind == "number" else
+                Annotated[int, Strict(), Field(**bounds)] if f.kind == "count" else
                 _KINDS[f.kind])
         model[f.key] = (kind, ...) if f.required else (Optional[kind], None)
     return create_model(title, __base__=_Spec, **model)
@@ -212,29 +231,7 @@ _LightSpec = _tagged(_LIGHT_SPECS, "light", _light_tag, _light_choice)
 
 
 # --- textures
-def _texel(v):
-    """A texel or checker colour: 3 (RGB) or 4 (RGBA) numbers, or one grey level."""
-    if _is_number(v):
-        return [v] * 3
-    if not isinstance(v, (list, tuple)):
-        raise _fail(f"expected a number (grey) or a list of 3 (RGB) or 4 (RGBA) numbers, "
-                    f"got {_got(v)}")
-    if len(v) not in (3, 4):
-        raise _fail(f"expected 3 (RGB) or 4 (RGBA) numbers, got {len(v)}")
-    return v
-
-
-_Texel = Annotated[tuple[_num(ge=0, le=1), ...], BeforeValidator(_texel)]
-
-
-_Count = Annotated[int, Strict(), Field(ge=1)]
-_TwoColours = _seq(2, _Texel, what="colours")
-
-
-class _CheckerArgs(_Spec):
-    squares: Optional[_Count] = None
-    colors: Optional[_TwoColours] = None
-    texels_per_square: Optional[_Count] = None
+_CheckerArgs = _fields_model("_CheckerArgs", tx.CHECKER_FIELDS)
 
 
 def _checker_args(v):
@@ -286,18 +283,11 @@ _MaterialSpec = _fields_model("_MaterialSpec", Material.FIELDS)
 
 
 # --- meshes
-def _primitive_spec(name):
-    """A model of primitives.<name>'s keyword parameters, typed by their defaults."""
-    fields = {"primitive": (Literal[name], ...)}
-    for p in inspect.signature(getattr(primitives, name)).parameters.values():
-        d = p.default
-        kind = (_Bool if isinstance(d, bool) else _Int if isinstance(d, int)
-                else _Vec3 if isinstance(d, tuple) else _Num)
-        fields[p.name] = (kind, ...) if d is inspect.Parameter.empty else (Optional[kind], None)
-    return create_model(f"_{name.title()}Spec", __base__=_Spec, **fields)
-
-
-_PRIMITIVES = {name: _primitive_spec(name) for name in primitives.__all__}
+#: A model per primitive, from its field table (primitives.FIELDS); the ranges are the
+#: function's to check, so its message ("sphere: radius must be ...") names it.
+_PRIMITIVES = {name: _fields_model(f"_{name.title()}Spec", primitives.FIELDS[name], name,
+                                   tag="primitive", ranges=False)
+               for name in primitives.__all__}
 
 
 class _FileMesh(_Spec):
