@@ -112,40 +112,48 @@ def _term_rows_for(terms, n):
 
 
 @njit(cache=True)
-def _background_terms(terms, r, c):
-    """A pixel that sees no surface: colour terms 0, each light's scalar factors NaN."""
-    if not wants_terms(terms):
-        return
-    out = terms[r, c]
-    out[:TERM_LIGHTS] = 0.0
-    for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
-        out[row:row + LT_ATTENUATION] = 0.0
-        out[row + LT_ATTENUATION:row + LIGHT_TERMS] = np.nan
+def _background_pattern(terms):
+    """What a pixel that sees no surface holds, float32 (rows,): colour terms 0, each
+    light's scalar factors NaN (no rows in a render)."""
+    rows = terms.shape[2] if wants_terms(terms) else 0
+    pattern = np.zeros(rows, np.float32)
+    for row in range(TERM_LIGHTS, rows, LIGHT_TERMS):
+        pattern[row + LT_ATTENUATION:row + LIGHT_TERMS] = np.nan
+    return pattern
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
+def _background_terms(terms, pattern, r, c):
+    """Pixel (r, c) sees no surface: its terms are the pattern (_background_pattern), one
+    element loop the compiler turns into vector stores (slices per pixel cost several
+    times as much: most of a 1920x1080 frame is background)."""
+    for t in range(pattern.shape[0]):
+        terms[r, c, t] = pattern[t]
+
+
+@njit(cache=True, inline="always")  # per pixel: no call, no reference counts
 def _store_terms(terms, block, k, r, c, texel):
     """Pixel (r, c)'s terms from row k of block (float64 (rows, n)), the texel
     multiplying ka Ia and the diffuse terms as it multiplies base (modulate), and the
     sums over lights of the diffuse and specular terms as stored."""
     if not wants_terms(terms):
         return
-    out = terms[r, c]
-    for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
+    rows = terms.shape[2]
+    for row in range(TERM_LIGHTS, rows, LIGHT_TERMS):
         for t in range(row + LT_ATTENUATION, row + LIGHT_TERMS):
-            out[t] = block[t, k]
+            terms[r, c, t] = block[t, k]
     for ch in range(3):
         t = texel[ch]
-        out[TERM_AMBIENT + ch] = t * block[TERM_AMBIENT + ch, k]
-        out[TERM_EMISSION + ch] = block[TERM_EMISSION + ch, k]
+        terms[r, c, TERM_AMBIENT + ch] = t * block[TERM_AMBIENT + ch, k]
+        terms[r, c, TERM_EMISSION + ch] = block[TERM_EMISSION + ch, k]
         diffuse = specular = 0.0
-        for row in range(TERM_LIGHTS, out.shape[0], LIGHT_TERMS):
+        for row in range(TERM_LIGHTS, rows, LIGHT_TERMS):
             d = t * block[row + LT_DIFFUSE + ch, k]
             s = block[row + LT_SPECULAR + ch, k]
-            out[row + LT_DIFFUSE + ch], out[row + LT_SPECULAR + ch] = d, s
+            terms[r, c, row + LT_DIFFUSE + ch], terms[r, c, row + LT_SPECULAR + ch] = d, s
             diffuse += d
             specular += s
-        out[TERM_DIFFUSE + ch], out[TERM_SPECULAR + ch] = diffuse, specular
+        terms[r, c, TERM_DIFFUSE + ch], terms[r, c, TERM_SPECULAR + ch] = diffuse, specular
 
 
 @njit(cache=True)
@@ -220,8 +228,9 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
     if wants_terms(terms):
-        for k in range(n):
-            terms[:, k] = run_terms[:, run[k]]
+        for t in range(terms.shape[0]):
+            for k in range(n):
+                terms[t, k] = run_terms[t, run[k]]
 
 
 # Gouraud's slot_of entries: block << ROW_BITS | row in that block's table. A block lists
@@ -354,6 +363,7 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
     bg = _clamp01((background[0], background[1], background[2]))
     ndc_x, ndc_y = pixel_ndc(W, frame_height)
     ndc_y = ndc_y[first:first + H]
+    pattern = _background_pattern(terms)
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
@@ -383,7 +393,7 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
                         n += 1
                     else:
                         color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
-                        _background_terms(terms, r, c)
+                        _background_terms(terms, pattern, r, c)
                     continue
                 first, empty = n, 0
                 for k in range(c * n_samples, (c + 1) * n_samples):
