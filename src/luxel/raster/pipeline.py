@@ -153,12 +153,14 @@ def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
 
 
 def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cull_backfaces,
-              tri_material, materials, uv, textures, samples=1, rows=None):
+              tri_material, materials, uv, textures, samples=1, rows=None, depth=None):
     """Coverage and depth test of every triangle at ``samples`` points per pixel (SPEC §1,
     multisampling) → Fragments, the pieces of clipped faces reported as their source face;
     ``textures`` = (texels, table, n_levels, has_alpha). rows = (first, end): only image
     rows [first, end) of the width x height frame (a band: the same fragments as those
-    rows of the whole frame, which the window coordinates already are), None: all."""
+    rows of the whole frame, which the window coordinates already are), None: all.
+    depth: None, or float32 (height, width) to draw the depth into alone (one sample, the
+    whole frame: a shadow map; the Fragments' face and coverage are then None)."""
     first, end = (0, height) if rows is None else rows
     bottom, top = height - end, height - first  # the band in pixel rows, y up
     offsets = sample_offsets(samples)
@@ -173,9 +175,11 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
                     n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()), bottom, top, shift)
     start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom, top, shift)
     rows = end - first
-    face = frame_buffers.empty((rows, width), np.int32)
-    depth = frame_buffers.empty((rows, width), np.float32)
-    coverage = frame_buffers.empty((rows, width), np.int32)
+    face = coverage = None
+    if depth is None:
+        face = frame_buffers.empty((rows, width), np.int32)
+        depth = frame_buffers.empty((rows, width), np.float32)
+        coverage = frame_buffers.empty((rows, width), np.int32)
     multisample = None
     if samples > 1:
         multisample = (frame_buffers.empty((rows, width * samples), np.int32),
@@ -235,20 +239,22 @@ def window_stage(draw, view_projection, width, height):
     return clip, (window, fixed, triangles, skip, source, tri_material, uv)
 
 
-def _rasterize_staged(draw, staged, width, height, cull_backfaces, samples=1, rows=None):
+def _rasterize_staged(draw, staged, width, height, cull_backfaces, samples=1, rows=None,
+                      depth=None):
     window, fixed, triangles, skip, source, tri_material, uv = staged
     return rasterize(window, fixed, triangles, skip, len(draw.faces), source, width, height,
                      cull_backfaces, tri_material, draw.materials, uv, draw.packed_textures,
-                     samples, rows)
+                     samples, rows, depth)
 
 
-def draw_fragments(draw, view_projection, width, height, cull_backfaces, samples=1):
-    """vertex → clip → viewport → rasterize for one DrawList through view_projection →
-    (clip coordinates (V, 4), window coordinates (N, 4) and raster triangles (T, 3),
-    the clipped pieces' included, and the Fragments)."""
-    clip, staged = window_stage(draw, view_projection, width, height)
-    fragments = _rasterize_staged(draw, staged, width, height, cull_backfaces, samples)
-    return clip, staged[0], staged[2], fragments
+def depth_only(draw, view_projection, depth):
+    """vertex → clip → viewport → rasterize for one DrawList through view_projection, both
+    faces drawn (no culling), into depth float32 (H, W) alone: each pixel's nearest window
+    z, 1.0 where nothing is drawn, as the image's own depth buffer would hold it (a shadow
+    map, shadows.py)."""
+    height, width = depth.shape
+    _, staged = window_stage(draw, view_projection, width, height)
+    _rasterize_staged(draw, staged, width, height, False, depth=depth)
 
 
 def raster_bands(draw, camera, width, height, mode, specular_model, cull_backfaces, background,
@@ -262,9 +268,8 @@ def raster_bands(draw, camera, width, height, mode, specular_model, cull_backfac
     shadows, None or (map size, filter code): shadow maps (shadows.py)."""
     view_projection = camera.projection_matrix(width / height) @ camera.view_matrix()
     clip, staged = window_stage(draw, view_projection, width, height)
-    if shadows is not None and len(draw.lights):  # both faces occlude; only depth is kept
-        shadows = shadow_maps(draw, *shadows, lambda vp, w, h: draw_fragments(
-            draw, vp, w, h, False)[3].depth)
+    if shadows is not None and len(draw.lights):
+        shadows = shadow_maps(draw, *shadows, lambda vp, depth: depth_only(draw, vp, depth))
     else:
         shadows = None
     for first, end in bands:

@@ -336,12 +336,14 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
                             e2 += e2_dx
                             continue
                 column = i - left
-                coverage[row, column] += 1
+                if coverage is not None:  # (None: a depth-only draw, pruned as Numba compiles)
+                    coverage[row, column] += 1
                 if n_samples == 1:
                     z = np.float32(zx * xc + z_row)
                     if z < depth[row, column]:
                         depth[row, column] = z
-                        face_id[row, column] = face
+                        if face_id is not None:
+                            face_id[row, column] = face
                 else:
                     first = column * n_samples
                     for k in range(n_samples):
@@ -350,7 +352,8 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
                                            + zc)
                             if z < depth[row, first + k]:
                                 depth[row, first + k] = z
-                                face_id[row, first + k] = face
+                                if face_id is not None:
+                                    face_id[row, first + k] = face
             e0 += e0_dx
             e1 += e1_dx
             e2 += e2_dx
@@ -371,7 +374,9 @@ def rasterize_tiles(threads, tris, fixed, window, order, box, start, items, tile
 
     face_id int32 (H, W) (the scene face seen: triangle t < n_faces is face t, a clipped
     piece t is face source[t − n_faces]), depth float32 (H, W) and coverage int32 (H, W)
-    (how many triangles covered the pixel, before the depth test) are written in place.
+    (how many triangles covered the pixel, before the depth test) are written in place;
+    face_id and coverage None (one sample): depth alone (a shadow map), with no face or
+    coverage buffer to clear and write.
     A triangle whose material (tri_material (T,) into materials) has a texture with alpha
     (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
     the packed textures. offsets int64 (N, 2): the sample points (sample_offsets).
@@ -413,9 +418,10 @@ def rasterize_tiles(threads, tris, fixed, window, order, box, start, items, tile
                     # Row views: indexed in 2D, LLVM vectorised these loops as scatters
                     # (AVX-512 vpscatterqd), a third of the kernel's time on the bunny at
                     # 1920x1080.
-                    face_id[row][tx0:tx1 + 1] = -1
                     depth[row][tx0:tx1 + 1] = 1.0
-                    coverage[row][tx0:tx1 + 1] = 0
+                    if face_id is not None:  # (None: depth only)
+                        face_id[row][tx0:tx1 + 1] = -1
+                        coverage[row][tx0:tx1 + 1] = 0
             else:  # the thread's own, over the box the tile's triangles cover
                 bx0, by0, bx1, by1 = tx1 + 1, ty1 + 1, tx0 - 1, ty0 - 1
                 for m in range(start[k], start[k + 1]):

@@ -133,9 +133,13 @@ def shadow_maps(draw, size, filter_code, rasterize_depth):
     cube face k's map (column k, CUBE_FACES' order), −1 for none; map_kind int64
     (n_lights,), each light's MAP_KIND; filter 0 none | 1 pcf).
 
-    rasterize_depth(view_projection, width, height) → depth float32 (H, W): the image's
-    own rasterizer (pipeline.depth_only), so the maps are drawn as the image is."""
-    lo, hi = draw.positions.min(axis=0), draw.positions.max(axis=0)
+    rasterize_depth(view_projection, depth) draws the scene's window depth through
+    view_projection into depth float32 (H, W): the image's own rasterizer
+    (pipeline.depth_only), so the maps are drawn as the image is."""
+    # Column by column: numpy's min over axis 0 of (V, 3) took 1.2 ms for the bunny's 36k
+    # vertices, this 0.06 ms (docs/performance.md).
+    lo = np.array([draw.positions[:, k].min() for k in range(3)])
+    hi = np.array([draw.positions[:, k].max() for k in range(3)])
     centre = (lo + hi) / 2
     radius = max(float(np.linalg.norm(hi - lo)) / 2, 1e-6)
     views = [_views(light, centre, radius) for light in draw.lights]
@@ -150,7 +154,7 @@ def shadow_maps(draw, size, filter_code, rasterize_depth):
     matrices = np.empty((len(flat), 4, 4))
     params = np.empty((len(flat), 4))
     for m, (vp, perspective, near, far, texel) in enumerate(flat):
-        depth[m] = rasterize_depth(vp, size, size)
+        rasterize_depth(vp, depth[m])
         matrices[m] = vp
         params[m] = perspective, near, far, texel / size
     return depth, matrices, params, maps_of, map_kinds(draw.lights), filter_code
