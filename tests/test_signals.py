@@ -1,18 +1,23 @@
 """Signals: a real `luxel render` process stopped by SIGTERM, SIGHUP, SIGINT or SIGKILL at
 several moments (while loading, while writing the PNG) exits cleanly with 128 + the signal's
 number, leaves no temporary file and no partial image, and a later write into the folder
-removes the temporaries a killed writer left (luxel.image.remove_stale_temporaries)."""
+removes the temporaries a killed writer left (luxel.image.remove_stale_temporaries); a stop
+that a library swallows still stops the run, and one that comes while Numba compiles or
+loads a kernel waits for it (luxel.stopping)."""
 
 import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
 import pytest
 
-from luxel import image
+import numpy as np
+
+from luxel import image, stopping
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 SCENE = """\
@@ -140,3 +145,107 @@ def test_stale_rules(tmp_path):
     assert sorted(removed) == sorted([names["dead_old"][0], names["abandoned"][0]])
     left = sorted(p.name for p in tmp_path.iterdir())
     assert left == sorted(names[k][0] for k in ("dead_new", "live_old", "not_ours"))
+
+
+SWALLOWING = """\
+import signal, sys
+from luxel import cli
+module = sys.modules["luxel.render"]
+render = module.render
+
+def swallowing(*args, **kwargs):   # what trimesh's optional imports do to a stop
+    try:
+        signal.raise_signal(signal.SIGTERM)
+    except BaseException:
+        pass
+    return render(*args, **kwargs)
+
+module.render = swallowing
+sys.argv = ["luxel", "render", "s.yaml", "-o", "swallowed.png", "--width", "64", "--height", "48"]
+cli.run()
+"""
+
+
+def test_a_stop_a_library_swallows_still_ends_the_run_without_a_file(folder):
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    proc = subprocess.run([sys.executable, "-c", SWALLOWING], cwd=folder, env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 143, proc.stderr
+    assert proc.stdout == "" and proc.stderr.strip() == "luxel: stopped by SIGTERM"
+    assert not (folder / "swallowed.png").exists() and temporaries(folder) == []
+
+
+# In this process: the handlers luxel's program installs, put back as they were after.
+@pytest.fixture
+def handlers():
+    if threading.current_thread() is not threading.main_thread():
+        pytest.skip("signal handlers are set in the main thread only")
+    before = {n: signal.getsignal(n) for n in stopping.STOPPING}
+
+    def fresh():
+        stopping.uninstall()
+        stopping.install()
+
+    stopping.install()
+    yield fresh
+    stopping.uninstall()
+    assert {n: signal.getsignal(n) for n in stopping.STOPPING} == before
+
+
+def test_a_swallowed_stop_is_raised_again_before_a_file_is_renamed_into_place(handlers, tmp_path):
+    try:
+        signal.raise_signal(signal.SIGTERM)
+    except BaseException:
+        pass
+    with pytest.raises(stopping.Terminated):
+        image.save_image(np.zeros((4, 4, 3), np.uint8), tmp_path / "a.png")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_held_delivers_a_stop_as_it_ends_and_a_second_one_at_once(handlers):
+    ran = []
+    with pytest.raises(stopping.Terminated):
+        with stopping.held():
+            with stopping.held():          # re-entrant: the outermost end delivers
+                signal.raise_signal(signal.SIGTERM)
+                ran.append("inner")
+            ran.append("outer")
+    assert ran == ["inner", "outer"]
+    handlers()
+    with pytest.raises(KeyboardInterrupt):
+        with stopping.held():
+            signal.raise_signal(signal.SIGINT)
+            ran.append("after one")
+            signal.raise_signal(signal.SIGINT)  # asked twice: now
+            ran.append("after two")
+    assert ran[2:] == ["after one"]
+
+
+def test_a_stop_while_numba_compiles_waits_for_the_kernel(handlers):
+    """The signal comes while Numba types the kernel (under its compiler lock): without the
+    hold it would be raised inside Numba's typing (and come out as a TypingError, the
+    kernel half made); with it the kernel is compiled whole, then the stop is raised."""
+    from numba import njit
+    from numba.extending import overload
+
+    def poke():
+        pass
+
+    sent = []
+
+    @overload(poke)
+    def _poke():
+        if not sent:
+            sent.append(True)
+            signal.raise_signal(signal.SIGTERM)
+        return lambda: None
+
+    @njit
+    def kernel(x):
+        poke()
+        return x + 1
+
+    with pytest.raises(stopping.Terminated):
+        kernel(1)
+    assert sent and kernel.signatures          # compiled whole before the stop came out
+    assert kernel(2) == 3

@@ -13,6 +13,8 @@ import time
 from contextlib import contextmanager
 from pathlib import Path
 
+from . import stopping
+
 
 def _umask():
     mask = os.umask(0)
@@ -82,6 +84,7 @@ def atomic_path(target, suffix=""):
     os.close(fd)
     try:
         yield tmp
+        stopping.check()  # a stop a library swallowed meanwhile: no file, as for any stop
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, target)
     except BaseException:

@@ -27,6 +27,8 @@ import sys
 import click
 
 from . import __version__
+from . import stopping
+from .stopping import TERMINATING, Terminated  # noqa: F401 (luxel.cli's names, as before)
 from .errors import LuxelError
 from .render import MAX_SIZE, RENDERERS  # noqa: F401 (luxel.cli's names, as before)
 
@@ -68,39 +70,6 @@ def _tune_collector():
         _tune_collector.registered = True
 
 
-class Terminated(BaseException):
-    """Raised in the main thread when SIGTERM or SIGHUP arrives, as KeyboardInterrupt is for
-    SIGINT: it unwinds the program (an atomic write removes its temporary file on the way)
-    and `LuxelGroup.main` exits with 128 + the signal's number."""
-
-    def __init__(self, signum):
-        super().__init__(signum)
-        self.signum = signum
-
-
-#: Signals that end the program as SIGINT does: exit status 128 + number (143, 129).
-TERMINATING = tuple(getattr(signal, name) for name in ("SIGTERM", "SIGHUP")
-                    if hasattr(signal, name))
-
-
-def _terminate(signum, frame):
-    for other in TERMINATING + (signal.SIGINT,):   # no second signal during the clean-up
-        signal.signal(other, signal.SIG_IGN)
-    raise Terminated(signum)
-
-
-def _handle_signals():
-    """SIGTERM and SIGHUP raise Terminated (only in the main thread, where Python runs
-    signal handlers; an embedding program's own handlers are kept elsewhere)."""
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        return
-    for signum in TERMINATING:
-        if signal.getsignal(signum) in (signal.SIG_DFL, None):
-            signal.signal(signum, _terminate)
-
-
 class LuxelGroup(click.Group):
     """A click group whose errors are one line each (``luxel: error: ...``, exit 2)."""
 
@@ -113,11 +82,19 @@ class LuxelGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:  # the caller handles exceptions itself
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        _handle_signals()
+        stopping.install()
+        try:
+            self._run(args, prog_name, complete_var, **extra)
+        finally:
+            stopping.uninstall()
+
+    def _run(self, args, prog_name, complete_var, **extra):
+        """The program, its errors and stops each ended as one line and an exit status."""
         try:
             rv = super().main(args, prog_name or "luxel", complete_var, standalone_mode=False,
                               **extra)
-        except Terminated as exc:
+            stopping.check()  # a stop that a library swallowed still ends the run
+        except stopping.Terminated as exc:
             name = signal.Signals(exc.signum).name
             click.echo(f"luxel: stopped by {name}", err=True)
             sys.exit(128 + exc.signum)
@@ -137,7 +114,7 @@ class LuxelGroup(click.Group):
             _fail(exc.format_message())
         except LuxelError as exc:
             _fail(exc)
-        except click.Abort:
+        except (click.Abort, KeyboardInterrupt):
             click.echo("luxel: interrupted", err=True)
             sys.exit(130)
         except OSError as exc:

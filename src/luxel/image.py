@@ -13,7 +13,6 @@ the target, renamed over it).
 """
 
 import zlib
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -24,6 +23,7 @@ from PIL import Image
 # the atomic writer, by the names it had here (luxel.sequence, the scene writer, tests)
 from .atomic import (ABANDONED_SECONDS, STALE_SECONDS, TEMPORARY,  # noqa: F401
                      atomic_path, atomic_write, remove_stale_temporaries)
+from . import stopping
 from .errors import LuxelError
 
 
@@ -274,36 +274,6 @@ def _check_target(path):
     return path
 
 
-_STOPPING = ("SIGINT", "SIGTERM", "SIGHUP")
-
-
-@contextmanager
-def _signals_held():
-    """Signals that stop the program (SIGINT, SIGTERM, SIGHUP) wait until the block ends,
-    then are delivered to their handlers as usual. For what must not be interrupted by the
-    exception a handler raises: Numba loading a kernel from its cache (llvmlite's objects
-    are left half made: "AttributeError: _ptr" at exit, or glibc's "double free detected"
-    and an abort) and Pillow's encoders (C state driven from a Python loop). The caller
-    still stops, and cleans up, right after. Only in the main thread (the only one
-    Python runs signal handlers in)."""
-    import signal
-    import threading
-
-    if threading.current_thread() is not threading.main_thread():
-        yield
-        return
-    pending = []
-    numbers = [getattr(signal, n) for n in _STOPPING if hasattr(signal, n)]
-    before = {n: signal.signal(n, lambda signum, frame: pending.append(signum)) for n in numbers}
-    try:
-        yield
-    finally:
-        for n, handler in before.items():
-            signal.signal(n, handler)
-        for signum in pending[:1]:
-            signal.raise_signal(signum)
-
-
 def _load_kernels():
     """Call the encoding kernels once on a pixel, so that this process has loaded (or
     compiled) them before a long write: Numba loading a kernel must not be interrupted
@@ -322,11 +292,11 @@ def _save(path, height, width, channels, band, whole):
 
     def write(fh):
         if fmt == "PNG" and height * width >= BANDED_PIXELS:
-            with _signals_held():
+            with stopping.held():
                 _load_kernels()
             return write_png(fh, height, width, channels, band)
         try:
-            with _signals_held():
+            with stopping.held():
                 Image.fromarray(whole()).save(fh, format=fmt)
         except (KeyError, ValueError) as exc:
             raise LuxelError(f"{path}: cannot write this image format ({exc})") from None

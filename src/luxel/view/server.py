@@ -29,6 +29,7 @@ from starlette.routing import Mount, Route, WebSocketRoute
 from starlette.staticfiles import StaticFiles
 from starlette.websockets import WebSocketDisconnect
 
+from .. import stopping
 from ..errors import LuxelError
 from . import protocol as P
 from .session import FrameLoop, Session
@@ -262,5 +263,5 @@ def run_view(path, host="127.0.0.1", port=0, open_browser=True, width=640, heigh
     try:
         server.serve_forever()
     except KeyboardInterrupt:  # uvicorn re-raises the Ctrl-C it handled, once it has stopped
-        pass
+        stopping.handled()        # the viewer's way to close, not an interruption
     click.echo("luxel view: stopped", err=True)
