@@ -175,7 +175,7 @@ def explain(scene, camera, width=640, height=480, shading="phong", specular="pho
         raise LuxelError("explain: a wireframe has no terms of eq. (26); choose 'flat', "
                          "'gouraud' or 'phong'")
     n_lights = len(scene.lights)
-    rows = il.term_rows(n_lights)
+    rows = il.term_rows(n_lights, 1 if _shadow_mapped(job) else 0)
     if renderer == "raytrace":
         from .raytrace.terms import path_rows
         rows = path_rows(n_lights)
@@ -191,7 +191,8 @@ def _explanation(scene, job, frame, terms):
     (docs/performance.md)."""
     n = len(scene.lights)
     raytrace = job["renderer"] == "raytrace"
-    shadow_mapped = not raytrace and job.get("shadow_maps") is not None
+    shadow_mapped = _shadow_mapped(job)
+    from .raytrace.terms import VISIBILITY_ROWS
 
     def colour(first):
         return terms[..., first:first + 3]
@@ -199,16 +200,19 @@ def _explanation(scene, job, frame, terms):
     lights = []
     for k, light in enumerate(scene.lights):
         row = il.TERM_LIGHTS + il.LIGHT_TERMS * k
-        transmission = colour(row + il.LT_VISIBLE) if raytrace else None
-        visible = (transmission.mean(axis=2) if raytrace else
-                   terms[..., row + il.LT_VISIBLE] if shadow_mapped else None)
+        if raytrace:
+            transmission = colour(il.visibility_row(n, k, VISIBILITY_ROWS))
+            visible = transmission.mean(axis=2)
+        else:
+            transmission = None
+            visible = terms[..., il.visibility_row(n, k, 1)] if shadow_mapped else None
         lights.append(LightTerms(
             light, colour(row + il.LT_DIFFUSE), colour(row + il.LT_SPECULAR),
             terms[..., row + il.LT_ATTENUATION], terms[..., row + il.LT_N_DOT_L],
             terms[..., row + il.LT_R_DOT_V], visible, transmission))
     paths = {}
     if raytrace:
-        first = il.term_rows(n)
+        first = terms.shape[2] - 9  # the paths are the last rows (raytrace.terms.path_rows)
         paths = dict(local=colour(first), reflected=colour(first + 3),
                      refracted=colour(first + 6))
     textured = any(node.material is not None and node.material.texture is not None
@@ -219,6 +223,12 @@ def _explanation(scene, job, frame, terms):
                        job["shading"] if not raytrace else None, job["specular"],
                        textured=textured,
                        shadows=bool(job["shadows"]) if raytrace else shadow_mapped, **paths)
+
+
+def _shadow_mapped(job):
+    """Whether a checked job is a rasterizer frame with shadow maps (each light's
+    visibility then has a row of the terms)."""
+    return job["renderer"] == "raster" and job.get("shadow_maps") is not None
 
 
 def formulas(ex, light_terms):

@@ -112,13 +112,26 @@ def _term_rows_for(terms, n):
 
 
 @njit(cache=True)
-def _background_pattern(terms):
+def _carried_rows(rows):
+    """The rows of a point's terms that the steps compute and flat and Gouraud carry to
+    their fragments, int64: all but the sums over lights (_store_terms adds those up)."""
+    carried = np.empty(max(rows - (TERM_LIGHTS - TERM_DIFFUSE), 0), np.int64)
+    for i in range(carried.shape[0]):
+        carried[i] = i if i < TERM_DIFFUSE else i + TERM_LIGHTS - TERM_DIFFUSE
+    return carried
+
+
+@njit(cache=True)
+def _background_pattern(terms, n_lights):
     """What a pixel that sees no surface holds, float32 (rows,): colour terms 0, each
-    light's scalar factors NaN (no rows in a render)."""
+    light's scalar factors and visibility NaN (no rows in a render)."""
     rows = terms.shape[2] if wants_terms(terms) else 0
     pattern = np.zeros(rows, np.float32)
-    for row in range(TERM_LIGHTS, rows, LIGHT_TERMS):
-        pattern[row + LT_ATTENUATION:row + LIGHT_TERMS] = np.nan
+    if rows:
+        for k in range(n_lights):
+            row = TERM_LIGHTS + LIGHT_TERMS * k
+            pattern[row + LT_ATTENUATION:row + LIGHT_TERMS] = np.nan
+        pattern[TERM_LIGHTS + LIGHT_TERMS * n_lights:] = np.nan
     return pattern
 
 
@@ -132,22 +145,24 @@ def _background_terms(terms, pattern, r, c):
 
 
 @njit(cache=True, inline="always")  # per pixel: no call, no reference counts
-def _store_terms(terms, block, k, r, c, texel):
+def _store_terms(terms, block, k, r, c, texel, n_lights):
     """Pixel (r, c)'s terms from row k of block (float64 (rows, n)), the texel
     multiplying ka Ia and the diffuse terms as it multiplies base (modulate), and the
     sums over lights of the diffuse and specular terms as stored."""
     if not wants_terms(terms):
         return
-    rows = terms.shape[2]
-    for row in range(TERM_LIGHTS, rows, LIGHT_TERMS):
+    last = TERM_LIGHTS + LIGHT_TERMS * n_lights
+    for row in range(TERM_LIGHTS, last, LIGHT_TERMS):
         for t in range(row + LT_ATTENUATION, row + LIGHT_TERMS):
             terms[r, c, t] = block[t, k]
+    for t in range(last, terms.shape[2]):  # the lights' visibility (shadow maps)
+        terms[r, c, t] = block[t, k]
     for ch in range(3):
         t = texel[ch]
         terms[r, c, TERM_AMBIENT + ch] = t * block[TERM_AMBIENT + ch, k]
         terms[r, c, TERM_EMISSION + ch] = block[TERM_EMISSION + ch, k]
         diffuse = specular = 0.0
-        for row in range(TERM_LIGHTS, rows, LIGHT_TERMS):
+        for row in range(TERM_LIGHTS, last, LIGHT_TERMS):
             d = t * block[row + LT_DIFFUSE + ch, k]
             s = block[row + LT_SPECULAR + ch, k]
             terms[r, c, row + LT_DIFFUSE + ch], terms[r, c, row + LT_SPECULAR + ch] = d, s
@@ -194,7 +209,8 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
     of a face. The model is evaluated once per run of fragments on one face, not once
     per visible face found beforehand: on the dragon nearly every pixel is a face of its
     own, and listing the visible faces cost more than lighting them where they are.
-    terms: float64 (rows, n): each fragment's face's unclamped terms (no rows: none)."""
+    terms: float64 (rows, n): each fragment's face's unclamped terms (_carried_rows; no
+    rows: none)."""
     n = frag_face.shape[0]
     run = np.empty(n, np.int32)  # the run each fragment belongs to
     runs = 0
@@ -228,7 +244,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
     if wants_terms(terms):
-        for t in range(terms.shape[0]):
+        for t in _carried_rows(terms.shape[0]):
             for k in range(n):
                 terms[t, k] = run_terms[t, run[k]]
 
@@ -258,7 +274,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     dragon the writes alone were a fifth of the step.)
 
     terms: float64 (rows, n) (no rows: none): each term lit unclamped at the vertices and
-    interpolated as the colours are (so their sum differs from the colour where a vertex
+    interpolated as the colours are (_carried_rows) (so their sum differs from the colour where a vertex
     colour was clamped, SPEC §4)."""
     n = frag_face.shape[0]
     slot = np.empty((3, n), np.int32)  # each corner's row in lit
@@ -299,10 +315,11 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
             base[ch, k] = b0 * lit[i, ch] + b1 * lit[j, ch] + b2 * lit[l, ch]
             extra[ch, k] = b0 * lit[i, 3 + ch] + b1 * lit[j, 3 + ch] + b2 * lit[l, 3 + ch]
     if wants_terms(terms):
+        carried = _carried_rows(terms.shape[0])
         for k in range(n):
             i, j, l = slot[0, k], slot[1, k], slot[2, k]
             b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
-            for t in range(terms.shape[0]):
+            for t in carried:
                 terms[t, k] = b0 * lit_terms[t, i] + b1 * lit_terms[t, j] + b2 * lit_terms[t, l]
 
 
@@ -363,7 +380,7 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
     bg = _clamp01((background[0], background[1], background[2]))
     ndc_x, ndc_y = pixel_ndc(W, frame_height)
     ndc_y = ndc_y[first:first + H]
-    pattern = _background_pattern(terms)
+    pattern = _background_pattern(terms, lights.shape[0])
     for b in prange(blocks.shape[0]):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
@@ -455,7 +472,7 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
                     col = _clamp01(modulate(texel, lo, hi))
             if not many or slot[k] < 0:
                 color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
-                _store_terms(terms, block_terms, k, r, c, texel)
+                _store_terms(terms, block_terms, k, r, c, texel, lights.shape[0])
             else:
                 for ch in range(3):
                     resolve[slot[k], ch] += weight[k] * col[ch]

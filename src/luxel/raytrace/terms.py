@@ -6,22 +6,25 @@ import numpy as np
 from numba import njit
 
 from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, LT_N_DOT_L,
-                                    LT_R_DOT_V, LT_SPECULAR, LT_VISIBLE, TERM_AMBIENT,
+                                    LT_R_DOT_V, LT_SPECULAR, TERM_AMBIENT,
                                     TERM_DIFFUSE, TERM_EMISSION, TERM_LIGHTS, TERM_SPECULAR,
                                     direct_light, illuminate_parts, light_factors, term_rows,
-                                    wants_terms)
+                                    visibility_row, wants_terms)
 
 BRANCH = 13  # the ray stack's field (trace.STACK_FIELDS) of which ray of the first hit a
 PATH_LOCAL, PATH_REFLECTED, PATH_REFRACTED = 0, 1, 2  # ray descends from (or its own local colour)
+
+VISIBILITY_ROWS = 3  # a light's shadow transmission, per channel
 
 # Each helper takes ``terms``: float32 (H, W, path_rows(n_lights)), or in a render
 # illumination.NO_TERMS, of the same type (so a render and lx.explain run one compiled
 # kernel), for which trace does not call them.
 
 def path_rows(n_lights):
-    """Term rows of a traced pixel: eq. (26)'s terms (illumination.term_rows), then the
-    colour by path: local, kr·I_refl and kt·I_refr of the first hit (3 each, SPEC §6)."""
-    return term_rows(n_lights) + 9
+    """Term rows of a traced pixel: eq. (26)'s terms (illumination.term_rows, each light's
+    visibility per channel: VISIBILITY_ROWS), then the colour by path: local, kr·I_refl and
+    kt·I_refr of the first hit (3 each, SPEC §6)."""
+    return term_rows(n_lights, VISIBILITY_ROWS) + 9
 
 
 @njit(cache=True)
@@ -33,8 +36,10 @@ def clear_terms(terms, pixel, n_lights):
         terms[r, c, t] = 0.0
     for li in range(n_lights):
         row = TERM_LIGHTS + LIGHT_TERMS * li
-        for t in range(LT_ATTENUATION, LT_VISIBLE + 3):
+        for t in range(LT_ATTENUATION, LIGHT_TERMS):
             terms[r, c, row + t] = np.nan
+    for t in range(visibility_row(n_lights, 0, VISIBILITY_ROWS), terms.shape[2] - 9):
+        terms[r, c, t] = np.nan
 
 
 @njit(cache=True)
@@ -80,13 +85,14 @@ def first_hit_terms(terms, pixel, P, n, V, material, lights, ambient, specular_m
         terms[r, c, TERM_EMISSION + ch] = extra[ch]
     for li in range(lights.shape[0]):
         row = TERM_LIGHTS + LIGHT_TERMS * li
+        visible = visibility_row(lights.shape[0], li, VISIBILITY_ROWS)
         diffuse, specular = direct_light(P, n, V, material, lights[li], specular_model)
         for ch in range(3):
             s = visibility[li, ch]
             d, e = texel[ch] * (s * diffuse[ch]), s * specular[ch]
             terms[r, c, row + LT_DIFFUSE + ch] = d
             terms[r, c, row + LT_SPECULAR + ch] = e
-            terms[r, c, row + LT_VISIBLE + ch] = s
+            terms[r, c, visible + ch] = s
             sums[ch] += d
             sums[3 + ch] += e
         f, ndotl, base_n = light_factors(P, n, V, lights[li], specular_model)

@@ -68,13 +68,23 @@ LT_SPECULAR = 3         #   Ip ks (R·V)^n f · s (3), zero where N·L <= 0
 LT_ATTENUATION = 6      #   f (1)
 LT_N_DOT_L = 7          #   max(N·L, 0), cos θ of eq. (21) (1)
 LT_R_DOT_V = 8          #   what n raises: max(R·V, 0), or N·H (Blinn); 0 where f·(N·L) is 0 (1)
-LT_VISIBLE = 9          #   s, the light's visibility per channel (shadow rays or maps; 1 unshadowed) (3)
-LIGHT_TERMS = 12
+LIGHT_TERMS = 9
+# then, where a frame has them, each light's visibility s (visibility_row): 3 rows per
+# light in the ray tracer (its shadow rays' transmission per channel), 1 in the
+# rasterizer with shadow maps, none without (rows nobody reads are bytes written per
+# pixel: at 1920x1080 the writes are most of what an explain costs over a render).
 
 
-def term_rows(n_lights):
-    """How many term rows a point has with n_lights lights (TERM_*, LT_*)."""
-    return TERM_LIGHTS + LIGHT_TERMS * n_lights
+def term_rows(n_lights, visibility_rows=0):
+    """How many term rows a point has with n_lights lights (TERM_*, LT_*), each light's
+    visibility taking visibility_rows rows after them."""
+    return TERM_LIGHTS + (LIGHT_TERMS + visibility_rows) * n_lights
+
+
+@njit(cache=True, inline="always")
+def visibility_row(n_lights, k, visibility_rows):
+    """The first of light k's visibility rows (term_rows)."""
+    return TERM_LIGHTS + LIGHT_TERMS * n_lights + visibility_rows * k
 
 
 #: What a render hands the kernels for ``terms``: float32 (0, 0, 0), the type of lx.explain's
@@ -380,11 +390,11 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
     (the rasterizer's shadow maps), which scales that light's diffuse and specular terms
     as a shadow ray's transmission does in illuminate_parts.
 
-    terms: float64 (0, n) (a render: skipped), or float64 (term_rows(n_lights), n) that gets
-    each term apart (TERM_*, LT_*; the sums over lights are left to the caller): the same
-    products _add_light adds into base and extra, added into zeroed rows, so base is
-    exactly ambient + Σ diffuse in this order; a light's visibility rows get its
-    visibility (1 without shadows).
+    terms: float64 (0, n) (a render: skipped), or float64 (term_rows(n_lights, v), n) that
+    gets each term apart (TERM_*, LT_*; the sums over lights are left to the caller): the
+    same products _add_light adds into base and extra, added into zeroed rows, so base is
+    exactly ambient + Σ diffuse in this order; with visibility, v = 1 and each light's
+    visibility row (visibility_row) gets it (without, v = 0).
 
     The material's terms are applied run by run of points with one material (a batch of
     fragments is usually one run), on slices of the rows: its constants are then scalars
@@ -416,8 +426,7 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
                 diffuse[i] *= visibility[k, i]
                 specular_factor[i] *= visibility[k, i]
             if explaining:
-                for c in range(3):
-                    terms[row + LT_VISIBLE + c][:] = visibility[k]
+                terms[visibility_row(lights.shape[0], k, 1)][:] = visibility[k]
         for r in range(runs.shape[0] - 1):
             a, b = runs[r], runs[r + 1]
             mat = materials[material[a]]
@@ -435,7 +444,7 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
 @njit(cache=True)
 def _light_factor_rows(light, P, N, V, specular_model, terms, row):
     """One light's rows of terms (float64 (term_rows, n)) before its colours are added: the
-    scalar factors (light_factors) at every point, zeroed colour rows, visibility 1."""
+    scalar factors (light_factors) at every point, zeroed colour rows."""
     for i in range(P.shape[1]):
         terms[row + LT_ATTENUATION, i], terms[row + LT_N_DOT_L, i], terms[row + LT_R_DOT_V, i] = \
             light_factors((P[0, i], P[1, i], P[2, i]), (N[0, i], N[1, i], N[2, i]),
@@ -443,7 +452,6 @@ def _light_factor_rows(light, P, N, V, specular_model, terms, row):
     for c in range(3):
         terms[row + LT_DIFFUSE + c][:] = 0.0
         terms[row + LT_SPECULAR + c][:] = 0.0
-        terms[row + LT_VISIBLE + c][:] = 1.0
 
 
 @njit(cache=True, error_model="numpy", inline="always")
