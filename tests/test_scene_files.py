@@ -715,3 +715,20 @@ def test_ray_tracing_keys_of_a_material_built_in_python_round_trip(tmp_path):
 ])
 def test_ray_tracing_key_errors_are_located(tmp_path, text, expected):
     assert error(tmp_path, text) == expected
+
+
+def test_a_cycle_built_in_python_is_one_line_not_a_recursion_error():
+    """Files cannot make a cycle (the reader refuses it, above); a program can, by appending
+    a node to its own descendant. Walking the graph says so; a node shared by two parents
+    (a DAG) is still placed once under each."""
+    scene = lx.Scene()
+    ball = lx.primitives.sphere(slices=8, stacks=4)
+    shared = lx.Node(ball, name="shared")
+    for x in (-1, 1):
+        scene.add(transform=T.translate(x, 0, 0)).children.append(shared)
+    assert [M[0, 3] for node, M, _ in scene.nodes() if node is shared] == [-1, 1]
+    group = scene.add(name="group")
+    group.add(name="inner").children.append(group)
+    with pytest.raises(lx.LuxelError) as err:
+        lx.render(scene, lx.Camera((0, 0, 5), (0, 0, 0)), 16, 12)
+    assert str(err.value) == "Scene: the scene graph has a cycle: node 'group' contains itself"

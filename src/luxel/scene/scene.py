@@ -71,9 +71,13 @@ class Node:
         ``paths=True``, ``(node, world_matrix, material, path)``: ``path`` the ((index among
         its parent's children, node), ...) of every node from below this one down to it."""
         yield from self._walk(stack if stack is not None else T.MatrixStack(), material,
-                              () if paths else None)
+                              () if paths else None, set())
 
-    def _walk(self, stack, material, path):
+    def _walk(self, stack, material, path, active):
+        if id(self) in active:  # a node shared by two parents is fine; one inside itself not
+            raise LuxelError(f"Scene: the scene graph has a cycle: node {self.name or self!r} "
+                             f"contains itself")
+        active.add(id(self))
         with stack.pushed():
             stack.mult(self.transform)
             material = self.material or material
@@ -81,7 +85,8 @@ class Node:
                                                                     path)
             for i, child in enumerate(self.children):
                 yield from child._walk(stack, material, None if path is None
-                                       else path + ((i, child),))
+                                       else path + ((i, child),), active)
+        active.discard(id(self))
 
     def __repr__(self):
         what = self.name or (self.mesh.name if self.mesh is not None else None) or "group"
