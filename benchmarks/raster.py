@@ -83,22 +83,28 @@ def texture_costs(repeats, size):
 
 def explain_costs(mesh, name, repeats, size):
     """lx.explain against lx.render of the same frame (two lights), per mode: the terms come
-    out of the same kernels, in the same pass, so the ratio is the price of writing them."""
+    out of the same kernels, in the same pass, so the ratio is the price of writing them.
+    The two take turns (render, explain, render, ...: the machine's load changes under
+    both alike); the medians, and the load average at the end, are printed. Each call
+    drops the last one's result, so the buffer pool recycles its arrays (a first call in
+    a process also pays the page faults of its memory: docs/performance.md)."""
     width, height = size
     scene, camera = scene_with(mesh), camera_for(mesh)
     scene.add_light(lx.DirectionalLight(direction=(0, -1, 0), intensity=(0.2, 0.2, 0.2)))
     cells = []
     for mode in MODES:
-        lx.explain(scene, camera, width, height, shading=mode)  # warm-up (and JIT)
-        render = time_render(scene, camera, width, height, mode, repeats)
-        times = []
+        times = {lx.render: [], lx.explain: []}
+        for fn in times:  # warm-up (and JIT)
+            fn(scene, camera, width, height, shading=mode)
         for _ in range(repeats):
-            t = time.perf_counter()
-            lx.explain(scene, camera, width, height, shading=mode)
-            times.append((time.perf_counter() - t) * 1000.0)
-        explain = statistics.median(times)
+            for fn, spent in times.items():
+                t = time.perf_counter()
+                fn(scene, camera, width, height, shading=mode)
+                spent.append((time.perf_counter() - t) * 1000.0)
+        render, explain = (statistics.median(spent) for spent in times.values())
         cells.append(f"{mode} {explain:.1f} / {render:.1f} ms = {explain / render:.2f}x")
-    print(f"explain / render, {name} {width}x{height}, 2 lights: " + " | ".join(cells))
+    print(f"explain / render, {name} {width}x{height}, 2 lights: " + " | ".join(cells)
+          + f" (load average {os.getloadavg()[0]:.2f})")
 
 
 FIRST_CALL = textwrap.dedent("""

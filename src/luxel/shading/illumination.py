@@ -420,7 +420,7 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
         _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor)
         row = TERM_LIGHTS + LIGHT_TERMS * k
         if explaining:
-            _light_factor_rows(light, P, N, V, specular_model, terms, row)
+            _light_factor_rows(light, P, N, specular, terms, row)
         if visibility is not None:  # (None: pruned when Numba compiles, so no cost)
             for i in range(n):
                 diffuse[i] *= visibility[k, i]
@@ -441,14 +441,28 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
                                diffuse[a:b], specular_factor[a:b], highlight[a:b], ip_kd, ip_ks)
 
 
-@njit(cache=True)
-def _light_factor_rows(light, P, N, V, specular_model, terms, row):
+@njit(cache=True, error_model="numpy")
+def _light_factor_rows(light, P, N, specular, terms, row):
     """One light's rows of terms (float64 (term_rows, n)) before its colours are added: the
-    scalar factors (light_factors) at every point, zeroed colour rows."""
+    scalar factors at every point as light_factors gives them — f and max(N·L, 0) from
+    the L and factor _light_weights took (the same functions, per kind of light), the
+    specular base it kept, float64 (n,) — and zeroed colour rows. (light_factors itself,
+    called per point, was most of an explained Phong pixel's cost: 65 ns per light.)"""
+    kind = int(light[LIGHT_TYPE])
+    Q = (light[LIGHT_POSITION], light[LIGHT_POSITION + 1], light[LIGHT_POSITION + 2])
+    D = (light[LIGHT_DIRECTION], light[LIGHT_DIRECTION + 1], light[LIGHT_DIRECTION + 2])
+    kc, kl, kq = light[LIGHT_ATTENUATION], light[LIGHT_ATTENUATION + 1], light[LIGHT_ATTENUATION + 2]
     for i in range(P.shape[1]):
-        terms[row + LT_ATTENUATION, i], terms[row + LT_N_DOT_L, i], terms[row + LT_R_DOT_V, i] = \
-            light_factors((P[0, i], P[1, i], P[2, i]), (N[0, i], N[1, i], N[2, i]),
-                          (V[0, i], V[1, i], V[2, i]), light, specular_model)
+        p = (P[0, i], P[1, i], P[2, i])
+        if kind == POINT or kind == AREA:
+            L, _, factor = point_incidence(Q, p, kc, kl, kq)
+        elif kind == DIRECTIONAL:
+            L, factor = (-D[0], -D[1], -D[2]), 1.0
+        else:
+            L, _, factor = incidence(light, p)
+        terms[row + LT_ATTENUATION, i] = factor
+        terms[row + LT_N_DOT_L, i] = lambert((N[0, i], N[1, i], N[2, i]), L)
+        terms[row + LT_R_DOT_V, i] = specular[i]
     for c in range(3):
         terms[row + LT_DIFFUSE + c][:] = 0.0
         terms[row + LT_SPECULAR + c][:] = 0.0
