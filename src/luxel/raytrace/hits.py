@@ -114,9 +114,11 @@ def hit_point(o, d, t, kind, index, b1, b2, geometry):
             b0 * a[2] + b1 * b[2] + b2 * c[2]), M
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def surface_uv(kind, index, b1, b2, P, geometry):
-    """The (u, v) of the surface at hit point P (only textured materials need it)."""
+    """The (u, v) of the surface at hit point P (only textured materials need it; inlined as
+    the helpers above are: called with the record, a textured hit spent about as long in
+    the call as in the rest of its shading)."""
     uvs, faces, centres = geometry.uvs, geometry.faces, geometry.centres
     if kind == SHAPE:
         return shape_uv(geometry.shapes[index], int(b1), P)
