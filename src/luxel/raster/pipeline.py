@@ -139,9 +139,11 @@ def viewport_stage(clip, width, height):
 def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
     """What the alpha test needs per raster triangle and vertex: material int32 (T,) and
     (u, v) float64 (N, 2) — the mesh's, and for clipped vertices Σ bk · uv of the source
-    face's corners."""
+    face's corners. Without a texture with alpha there is no alpha test, and nothing
+    reads them: the mesh's own then (gathering them took 0.5 ms of each clipped shadow
+    map of the bunny, docs/performance.md)."""
     n_faces = len(draw.faces)
-    if not len(source):
+    if not len(source) or not draw.packed_textures[3].any():
         return draw.face_material, draw.uvs
     material = np.concatenate([draw.face_material, draw.face_material[source]])
     pieces = faces_and_pieces[n_faces:] - n_vertices
