@@ -9,6 +9,10 @@ Cases (a peer that is not installed is reported at the start and its side skippe
             GLSL 330 computing luxel's eq. (26)); luxel's flat and Gouraud beside them; 4x
             MSAA in both (llvmpipe's resolved by glBlitFramebuffer); the light shadowed by
             luxel's cube shadow map beside the unshadowed frame.
+  framed    the same Phong, on the views users make: the bunny and the dragon framed to cover
+            about 15 % and 50 % of the frame, back faces culled and not, one point light and
+            four; luxel timed as lx.render(...).to_uint8(), llvmpipe read back as RGB8; and
+            Frame.to_uint8 alone at 1920x1080.
   raytrace  Whitted ray tracing, a glass and a mirror sphere over a checkerboard, 1 sample
             per pixel, depth 5, shadows, and a glass cube showing total internal
             reflection over an infinite floor at 640x480: luxel vs POV-Ray 3.7.
@@ -43,11 +47,11 @@ import luxel as lx
 from luxel import transforms as T
 
 from .peers import INSTALL, WHAT, status
-from .raster import DATA, WHERE, camera_for, scene_with
+from .raster import COVERAGES, DATA, WHERE, camera_for, framed_camera, lit, scene_with
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-CASES = ("raster", "raytrace", "primary", "startup", "memory")
+CASES = ("raster", "framed", "raytrace", "primary", "startup", "memory")
 QUICK_CASES = ("raster", "raytrace", "startup")
 THREADS = 2
 RASTER_REPEATS = 3  # the raster case takes 3x the repetitions: its frames are milliseconds
@@ -213,6 +217,70 @@ def case_raster(report, peers, quick, repeats, images):
         if gl is not None:
             gl.release()
             gl4.release()
+
+
+# ---------------------------------------------------------------- case 1b: framed raster
+
+def case_framed(report, peers, quick, repeats, images):
+    """The views users make (issue 21): each mesh framed to cover about 15 % and 50 % of the
+    frame, culled and not, one point light and four; luxel timed as render + to_uint8,
+    llvmpipe's frame read back as RGB8."""
+    gl_module = peers["llvmpipe"][0]
+    sizes = [(640, 480)] if quick else [(1920, 1080), (640, 480)]
+    conversion_line(report, repeats)
+    for name, mesh in load_meshes(["bunny"] if quick else ["bunny", "dragon"]).items():
+        for n_lights in (1, 4):
+            scene = lit(scene_with(mesh), mesh, n_lights)
+            cameras = {(w, h, c): framed_camera(scene, mesh, c, w / h)
+                       for w, h in sizes for c in COVERAGES}
+            for cull in (True, False):
+                gl = None
+                if gl_module is not None:
+                    (node,) = scene.root.children
+                    gl = gl_module.Phong(scene.flatten(), scene.lights, node.material,
+                                         scene.ambient, scene.background, cull=cull)
+                for width, height in sizes:
+                    for coverage in COVERAGES:
+                        camera = cameras[width, height, coverage]
+                        def luxel():
+                            frame = lx.render(scene, camera, width, height,
+                                              cull_backfaces=cull)
+                            return (frame, frame.to_uint8())
+                        sides = {"luxel": lambda: timed(luxel)}
+                        if gl is not None:
+                            sides["gl"] = lambda: (lambda r: (r, r[2]))(
+                                gl.frame(camera, width, height, components=3))
+                        got = alternate(sides, RASTER_REPEATS * repeats)
+                        (frame, ours), luxel_ms = got["luxel"]
+                        mine = frame.face_id >= 0
+                        case = (f"raster framed {name} {width}x{height}, "
+                                f"{100 * mine.mean():.0f} % covered, "
+                                f"{'culled' if cull else 'no culling'}, "
+                                f"{n_lights} light{'s' if n_lights > 1 else ''}")
+                        note = "luxel: render + to_uint8; llvmpipe: read back as RGB8"
+                        if gl is None:
+                            report.row(case, luxel_ms, "llvmpipe (missing)", None, "", note)
+                            continue
+                        (image, _, _), gl_ms = got["gl"]
+                        mad, frac, largest = compare(ours, image, erode(mine))
+                        report.row(case, luxel_ms, "llvmpipe RGB8", gl_ms,
+                                   agreement_text(mad, frac, largest), note)
+                        report.check(case, "llvmpipe", mad)
+                        save_pair(images, f"framed_{name}_{width}x{height}_{coverage:.2f}_"
+                                          f"{'cull' if cull else 'nocull'}_{n_lights}", ours,
+                                  image)
+                if gl is not None:
+                    gl.release()
+
+
+def conversion_line(report, repeats):
+    """Frame.to_uint8 at 1920x1080, linear and sRGB (a saved image's conversion)."""
+    frame = lx.render(lx.Scene(), lx.Camera((0, 0, 5), (0, 0, 0)), 1920, 1080)
+    frame.color[...] = np.random.default_rng(1).random(frame.color.shape, np.float32)
+    got = alternate({"linear": lambda: timed(frame.to_uint8),
+                     "srgb": lambda: timed(frame.to_uint8, srgb=True)}, 3 * repeats)
+    report.line(f"Frame.to_uint8() at 1920x1080: {got['linear'][1]:.2f} ms linear, "
+                f"{got['srgb'][1]:.2f} ms sRGB (medians of {3 * repeats}, taking turns)")
 
 
 # ---------------------------------------------------------------- case 2: ray tracer

@@ -51,6 +51,46 @@ def scene_with(mesh):
     return scene
 
 
+#: Issue 21's framings: the share of the frame's pixels the model covers
+COVERAGES = (0.15, 0.50)
+
+
+def framed_camera(scene, mesh, coverage, aspect=16 / 9):
+    """A 45° camera looking down −z at the mesh's centre from the distance at which it
+    covers ``coverage`` of a frame of that aspect (found by bisection on small renders)."""
+    lo, hi = mesh.bounds
+    centre, radius = (lo + hi) / 2, np.linalg.norm(hi - lo) / 2
+
+    def camera(k):
+        return lx.Camera(eye=centre + (0, 0, k * radius), target=centre, fovy=np.radians(45),
+                         near=0.05 * radius, far=20 * radius)
+
+    def covered(k):
+        frame = lx.render(scene, camera(k), round(120 * aspect), 120, cull_backfaces=False)
+        return float((frame.face_id >= 0).mean())
+
+    near, far = 0.6, 12.0  # distances in bounding radii: near covers more than far
+    for _ in range(14):
+        mid = (near * far) ** 0.5
+        near, far = (mid, far) if covered(mid) > coverage else (near, mid)
+    return camera((near * far) ** 0.5)
+
+
+def lit(scene, mesh, n_lights):
+    """The scene with ``n_lights`` point lights around the mesh (their sum as bright as the
+    one light of scene_with)."""
+    lo, hi = mesh.bounds
+    size = hi - lo
+    out = lx.Scene(ambient=scene.ambient)
+    (node,) = scene.root.children
+    out.add(node.mesh, node.material)
+    corners = [(1, 1, 1), (-1, 1, 1), (1, -1, 1), (-1, 0.5, -1)][:n_lights]
+    for c in corners:
+        out.add_light(lx.PointLight(position=(lo + hi) / 2 + np.multiply(c, size),
+                                    intensity=(6 / n_lights,) * 3, d0=1.0))
+    return out
+
+
 def time_render(scene, camera, width, height, mode, repeats):
     lx.render(scene, camera, width, height, shading=mode)  # warm-up (and JIT)
     times = []

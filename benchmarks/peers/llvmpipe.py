@@ -1,14 +1,16 @@
-"""Mesa's llvmpipe (OpenGL on the CPU) through moderngl: per-pixel Phong with luxel's eq. (26).
+"""Mesa's llvmpipe (OpenGL on the CPU) through moderngl: per-pixel Phong with luxel's eq. (26),
+one to four point lights.
 
     pip install moderngl
     apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri     # EGL + the llvmpipe driver
 
 The GLSL 330 shader below computes exactly what luxel's Phong mode does (SPEC §3, §4):
-I = ka·Ia + Ip·[kd·max(N·L, 0) + ks·max(R·V, 0)^n] / (kc + kl·d + kq·d²), with no diffuse
+I = ka·Ia + Σ Ip·[kd·max(N·L, 0) + ks·max(R·V, 0)^n] / (kc + kl·d + kq·d²), with no diffuse
 or specular when N·L <= 0, R = 2N(N·L) − L, N the interpolated world-space normal
 renormalised, V from the point towards the eye. View and projection are luxel's own
-matrices (uploaded column-major). Back faces (clockwise in the window) are culled, the
-depth test is LESS, the framebuffer is RGBA8 and the frame is read back.
+matrices (uploaded column-major). Back faces (clockwise in the window) are culled (or not:
+cull=False, lit one-sided as luxel's cull_backfaces=False), the depth test is LESS, the
+framebuffer is RGBA8 and the frame is read back (as RGBA8, or as RGB8).
 """
 
 import os
@@ -36,10 +38,12 @@ void main() {
 
 FRAGMENT = """
 #version 330
+#define MAX_LIGHTS 4
 uniform vec3 eye;
-uniform vec3 light_position;
-uniform vec3 Ip;
-uniform vec3 attenuation;          // kc, kl, kq: the notes' 1/(d + d0) is (d0, 1, 0)
+uniform int n_lights;
+uniform vec3 light_position[MAX_LIGHTS];
+uniform vec3 Ip[MAX_LIGHTS];
+uniform vec3 attenuation[MAX_LIGHTS];  // kc, kl, kq: the notes' 1/(d + d0) is (d0, 1, 0)
 uniform vec3 Ia;
 uniform vec3 ka;
 uniform vec3 kd;
@@ -51,17 +55,20 @@ out vec4 colour;
 void main() {
     vec3 n = normalize(N);
     vec3 V = normalize(eye - P);
-    vec3 to_light = light_position - P;
-    float d = length(to_light);
-    vec3 L = to_light / d;
     vec3 I = ka * Ia;                                            // eq. (20)
-    float ndotl = dot(n, L);
-    if (ndotl > 0.0) {                                           // no light from behind
-        vec3 R = 2.0 * n * ndotl - L;                            // eq. (29)
-        float rv = dot(R, V);
-        float specular = rv > 0.0 ? pow(rv, shininess) : 0.0;    // eq. (24)
-        float att = 1.0 / (attenuation.x + attenuation.y * d + attenuation.z * d * d);
-        I += Ip * (kd * ndotl + ks * specular) * att;            // eq. (22), (25), (26)
+    for (int i = 0; i < n_lights; i++) {
+        vec3 to_light = light_position[i] - P;
+        float d = length(to_light);
+        vec3 L = to_light / d;
+        float ndotl = dot(n, L);
+        if (ndotl > 0.0) {                                       // no light from behind
+            vec3 R = 2.0 * n * ndotl - L;                        // eq. (29)
+            float rv = dot(R, V);
+            float specular = rv > 0.0 ? pow(rv, shininess) : 0.0;  // eq. (24)
+            vec3 a = attenuation[i];
+            float att = 1.0 / (a.x + a.y * d + a.z * d * d);
+            I += Ip[i] * (kd * ndotl + ks * specular) * att;     // eq. (22), (25), (26)
+        }
     }
     colour = vec4(clamp(I, 0.0, 1.0), 1.0);                      // alpha 1 marks coverage
 }
@@ -90,20 +97,31 @@ def _mat(M):
     return np.asarray(M, dtype="f4").T.tobytes()
 
 
-class Phong:
-    """One mesh (world space), one point light and one material, uploaded once;
-    ``frame`` renders and reads back one image."""
+MAX_LIGHTS = 4
 
-    def __init__(self, mesh, light, material, ambient, background=(0.0, 0.0, 0.0), samples=0):
-        """samples > 1: draw into a multisampled framebuffer of that many samples, resolved
-        into a single-sampled one by glBlitFramebuffer (ctx.copy_framebuffer) before the
-        read-back; llvmpipe offers 4."""
+
+class Phong:
+    """One mesh (world space), one to MAX_LIGHTS point lights and one material, uploaded
+    once; ``frame`` renders and reads back one image."""
+
+    def __init__(self, mesh, light, material, ambient, background=(0.0, 0.0, 0.0), samples=0,
+                 cull=True):
+        """light: a PointLight, or a list of them. samples > 1: draw into a multisampled
+        framebuffer of that many samples, resolved into a single-sampled one by
+        glBlitFramebuffer (ctx.copy_framebuffer) before the read-back; llvmpipe offers 4.
+        cull: back faces culled (luxel's cull_backfaces), else drawn and lit one-sided."""
         import moderngl
         self.ctx = ctx = _context()
         self.prog = ctx.program(vertex_shader=VERTEX, fragment_shader=FRAGMENT)
-        values = {"light_position": light.position, "Ip": light.intensity,
-                  "attenuation": light.attenuation, "Ia": ambient, "ka": material.ambient,
-                  "kd": material.diffuse, "ks": material.specular}
+        lights = list(light) if isinstance(light, (list, tuple)) else [light]
+        assert 1 <= len(lights) <= MAX_LIGHTS
+        self.prog["n_lights"].value = len(lights)
+        for name, attr in (("light_position", "position"), ("Ip", "intensity"),
+                           ("attenuation", "attenuation")):
+            rows = [tuple(float(x) for x in getattr(li, attr)) for li in lights]
+            self.prog[name].value = rows + [(0.0, 0.0, 1.0)] * (MAX_LIGHTS - len(rows))
+        values = {"Ia": ambient, "ka": material.ambient, "kd": material.diffuse,
+                  "ks": material.specular}
         for name, value in values.items():
             self.prog[name].value = tuple(float(x) for x in value)
         self.prog["shininess"].value = float(material.shininess)
@@ -115,7 +133,7 @@ class Phong:
         self.background = tuple(float(c) for c in background)
         self.fbo, self.resolved, self.size = None, None, None
         self.samples = samples if samples > 1 else 0  # 1: a plain single-sampled framebuffer
-        ctx.enable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+        ctx.enable(moderngl.DEPTH_TEST | (moderngl.CULL_FACE if cull else 0))
         ctx.depth_func = "<"
         ctx.front_face = "ccw"
         ctx.cull_face = "back"
@@ -133,9 +151,10 @@ class Phong:
             self.size = (width, height)
         return self.fbo
 
-    def frame(self, camera, width, height):
+    def frame(self, camera, width, height, components=4):
         """(uint8 (H, W, 3) image, bool (H, W) coverage, seconds). The timed frame is
-        clear + draw + glFinish + glReadPixels (RGBA8); row 0 of the result is the top."""
+        clear + draw + glFinish + glReadPixels (RGBA8; components=3: read back as RGB8, and
+        the coverage is then None); row 0 of the result is the top."""
         fbo = self._framebuffer(width, height)
         self.prog["view"].write(_mat(camera.view_matrix()))
         self.prog["projection"].write(_mat(camera.projection_matrix(width / height)))
@@ -148,10 +167,11 @@ class Phong:
             self.ctx.copy_framebuffer(self.resolved, fbo)
             fbo = self.resolved
         self.ctx.finish()
-        data = fbo.read(components=4, alignment=1)
+        data = fbo.read(components=components, alignment=1)
         seconds = time.perf_counter() - t
-        rgba = np.frombuffer(data, np.uint8).reshape(height, width, 4)[::-1]  # GL row 0 is the bottom
-        return np.ascontiguousarray(rgba[..., :3]), rgba[..., 3] > 0, seconds
+        pixels = np.frombuffer(data, np.uint8).reshape(height, width, components)[::-1]  # GL row 0 is the bottom
+        covered = pixels[..., 3] > 0 if components == 4 else None
+        return np.ascontiguousarray(pixels[..., :3]), covered, seconds
 
     def release(self):
         self.ctx.release()
