@@ -225,18 +225,18 @@ def _render_bands(loaded, camera_name, label, camera, srgb, options, output, pro
 
     width, height = options["width"], options["height"]
     if workers is None and scheduler is None:
-        blocks = _band_pixels(render_bands(loaded, camera, progress=progress, **options), srgb)
-        return _write(lambda _, path: save_png_bands(path, height, width, blocks), None, output)
+        local = _band_pixels(render_bands(loaded, camera, progress=progress, **options), srgb)
+        return _write(lambda _, path: save_png_bands(path, height, width, local), None, output)
     from .. import distributed as dd
 
     rows = band_rows(width, height, options["renderer"], options["samples"])
     bands = [(first, min(first + rows, height)) for first in range(0, height, rows)]
-    spinner.update(f"luxel render: starting the Dask workers" if workers else
+    spinner.update("luxel render: starting the Dask workers" if workers else
                    f"luxel render: connecting to {scheduler}")
     client, cluster = dd.connect(workers, scheduler)
     try:
         data = dd.scatter_scene(client, loaded)       # already at --frame
-        spinner.update(f"luxel render: warming up the workers")
+        spinner.update("luxel render: warming up the workers")
         report, first = dd.warm(client, data, None, camera_name, label, srgb,
                                 {**options, "rows": bands[0]})
         for address, host, seconds, cold in report:
