@@ -113,8 +113,8 @@ def _term_rows_for(terms, n):
 
 @njit(cache=True)
 def _carried_rows(rows):
-    """The rows of a point's terms that the steps compute and flat and Gouraud carry to
-    their fragments, int64: all but the sums over lights (_store_terms adds those up)."""
+    """The rows of a point's terms that the steps compute and Gouraud interpolates to its
+    fragments, int64: all but the sums over lights (_store_terms adds those up)."""
     carried = np.empty(max(rows - (TERM_LIGHTS - TERM_DIFFUSE), 0), np.int64)
     for i in range(carried.shape[0]):
         carried[i] = i if i < TERM_DIFFUSE else i + TERM_LIGHTS - TERM_DIFFUSE
@@ -209,8 +209,10 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
     of a face. The model is evaluated once per run of fragments on one face, not once
     per visible face found beforehand: on the dragon nearly every pixel is a face of its
     own, and listing the visible faces cost more than lighting them where they are.
-    terms: float64 (rows, n): each fragment's face's unclamped terms (_carried_rows; no
-    rows: none)."""
+    terms: float64 (rows, 0), rows as in the frame's terms (none in a render). Returns the
+    runs' unclamped terms, float64 (rows, runs), and each fragment's run, int32 (n,): a
+    fragment's terms are its run's column (copied to every fragment, they cost more than
+    the store itself)."""
     n = frag_face.shape[0]
     run = np.empty(n, np.int32)  # the run each fragment belongs to
     runs = 0
@@ -243,10 +245,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
     for k in range(n):
         for ch in range(3):
             base[ch, k], extra[ch, k] = parts[run[k], ch], parts[run[k], 3 + ch]
-    if wants_terms(terms):
-        for t in _carried_rows(terms.shape[0]):
-            for k in range(n):
-                terms[t, k] = run_terms[t, run[k]]
+    return run_terms, run
 
 
 # Gouraud's slot_of entries: block << ROW_BITS | row in that block's table. A block lists
@@ -442,15 +441,17 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
-        block_terms = _term_rows_for(terms, n)
+        block_terms = _term_rows_for(terms, n if mode != FLAT else 0)
+        term_column = np.empty(0, np.int32)  # flat: each fragment's column of block_terms
         if mode == PHONG:
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
             phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V)
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
                              base, extra, block_terms, lights_visible(shadows, lights, P, N))
         elif mode == FLAT:
-            flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lights,
-                       ambient, specular_model, shadows, base, extra, block_terms)
+            block_terms, term_column = flat_parts(
+                frag_face, frag_material, faces, vertices, camera, materials, lights, ambient,
+                specular_model, shadows, base, extra, block_terms)
         else:
             gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, materials,
                           lights, ambient, specular_model, shadows, b, slot_of, base, extra,
@@ -472,7 +473,8 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
                     col = _clamp01(modulate(texel, lo, hi))
             if not many or slot[k] < 0:
                 color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
-                _store_terms(terms, block_terms, k, r, c, texel, lights.shape[0])
+                _store_terms(terms, block_terms, term_column[k] if mode == FLAT else k, r, c,
+                             texel, lights.shape[0])
             else:
                 for ch in range(3):
                     resolve[slot[k], ch] += weight[k] * col[ch]
