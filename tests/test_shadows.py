@@ -190,3 +190,33 @@ def test_cli_shadow_options(tmp_path):
     result = runner.invoke(cli.main, base + ["-o", str(plain), "--shadows",
                                              "--shadow-map-size", "0"])
     assert result.exit_code == 2 and "shadow_map_size" in result.stderr
+
+
+@pytest.mark.parametrize("light", [lx.PointLight(position=(6, 5, 7)),
+                                   lx.SpotLight(position=(6, 5, 7), direction=(-6, -5, -7),
+                                                cutoff=np.radians(60))],
+                         ids=["point", "spot"])
+def test_no_point_of_the_scene_lies_before_a_map_s_near_plane(light):
+    """A map's depth is the distance along its axis: at a frustum's corners only cos(corner
+    angle) of the distance (1/sqrt(3) on a cube face). Points of the scene's bounding sphere
+    seen through a map's corners must still lie beyond its near plane, or the occluders
+    there are clipped away and cast no shadow (they did: a quarter of the bunny's)."""
+    from luxel.raster import shadows
+
+    scene = lx.Scene()
+    scene.add(lx.primitives.sphere(slices=8, stacks=4))
+    scene.add_light(light)
+    centre, radius = np.zeros(3), 1.0
+    (packed,) = scene.flatten().lights
+    views = [v for v in shadows._views(packed, centre, radius) if v is not None]
+    rng = np.random.default_rng(7)
+    points = rng.normal(size=(20000, 3))
+    points = centre + radius * rng.random((20000, 1)) ** (1 / 3) * (
+        points / np.linalg.norm(points, axis=1, keepdims=True))
+    seen = 0
+    for vp, perspective, near, far, texel in views:
+        clip = np.c_[points, np.ones(len(points))] @ vp.T
+        inside = (np.abs(clip[:, 0]) <= clip[:, 3]) & (np.abs(clip[:, 1]) <= clip[:, 3])
+        seen += inside.sum()
+        assert (clip[inside, 3] >= near).all() and (clip[inside, 3] <= far).all()
+    assert seen >= len(points)  # each point is in some map

@@ -103,13 +103,20 @@ def _views(light, centre, radius):
                  near, far, 2.0 * radius)]
     Q = light[LIGHT_POSITION:LIGHT_POSITION + 3]
     reach = float(np.linalg.norm(centre - Q)) + radius
-    near, far = max(reach - 2.0 * radius, 1e-3 * reach), 1.01 * reach
+    fovy = math.pi / 2 if kind == CUBE_MAP else \
+        min(2.0 * math.acos(min(max(light[LIGHT_SPOT_COS], -1.0), 1.0)) + 0.02, 3.0)
+    # A map's depth is the distance along its axis, down to cos(corner angle) of the
+    # distance at the frustum's corners (1/sqrt(3) for a cube face): the nearest point of
+    # the scene's sphere, reach - 2 radius away, can lie that much nearer. A near plane at
+    # the distance itself clipped the occluders in front of it (on the bunny, a quarter of
+    # its shadow).
+    corner = 1.0 / math.sqrt(1.0 + 2.0 * math.tan(fovy / 2) ** 2)
+    near, far = max((reach - 2.0 * radius) * corner, 1e-3 * reach), 1.01 * reach
     if kind == CUBE_MAP:
-        return [(T.perspective(math.pi / 2, 1.0, near, far) @ T.look_at(Q, Q + np.array(d), up),
+        return [(T.perspective(fovy, 1.0, near, far) @ T.look_at(Q, Q + np.array(d), up),
                  1.0, near, far, 2.0)
                 if _face_sees(np.array(d, float), np.array(up, float), centre - Q, radius)
                 else None for d, up in CUBE_FACES]
-    fovy = min(2.0 * math.acos(min(max(light[LIGHT_SPOT_COS], -1.0), 1.0)) + 0.02, 3.0)
     return [(T.perspective(fovy, 1.0, near, far) @ T.look_at(Q, Q + D, _up_for(D)), 1.0,
              near, far, 2.0 * math.tan(fovy / 2))]
 
