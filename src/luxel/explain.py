@@ -192,7 +192,7 @@ def _explanation(scene, job, frame, terms):
     n = len(scene.lights)
     raytrace = job["renderer"] == "raytrace"
     shadow_mapped = _shadow_mapped(job)
-    from .raytrace.terms import VISIBILITY_ROWS
+    from .raytrace.terms import PATH_ROWS, VISIBILITY_ROWS
 
     def colour(first):
         return terms[..., first:first + 3]
@@ -212,7 +212,7 @@ def _explanation(scene, job, frame, terms):
             terms[..., row + il.LT_R_DOT_V], visible, transmission))
     paths = {}
     if raytrace:
-        first = terms.shape[2] - 9  # the paths are the last rows (raytrace.terms.path_rows)
+        first = terms.shape[2] - PATH_ROWS  # the paths are the last rows (path_rows)
         paths = dict(local=colour(first), reflected=colour(first + 3),
                      refracted=colour(first + 6))
     textured = any(node.material is not None and node.material.texture is not None

@@ -110,6 +110,7 @@ _pending = []   # the signals that came meanwhile
 def _defer(signum, frame):
     _pending.append(signum)
     if len(_pending) > 1:        # asked twice: stop now, whatever is half made
+        _pending.clear()         # (delivered here, not again as the section ends)
         _restore()
         signal.raise_signal(signum)
 

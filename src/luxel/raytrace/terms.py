@@ -15,6 +15,7 @@ BRANCH = 13  # the ray stack's field (trace.STACK_FIELDS) of which ray of the fi
 PATH_LOCAL, PATH_REFLECTED, PATH_REFRACTED = 0, 1, 2  # ray descends from (or its own local colour)
 
 VISIBILITY_ROWS = 3  # a light's shadow transmission, per channel
+PATH_ROWS = 9  # the colour by path, last: local, reflected, refracted (3 each)
 
 # Each helper takes ``terms``: float32 (H, W, path_rows(n_lights)), or in a render
 # illumination.NO_TERMS, of the same type (so a render and lx.explain run one compiled
@@ -24,7 +25,7 @@ def path_rows(n_lights):
     """Term rows of a traced pixel: eq. (26)'s terms (illumination.term_rows, each light's
     visibility per channel: VISIBILITY_ROWS), then the colour by path: local, kr·I_refl and
     kt·I_refr of the first hit (3 each, SPEC §6)."""
-    return term_rows(n_lights, VISIBILITY_ROWS) + 9
+    return term_rows(n_lights, VISIBILITY_ROWS) + PATH_ROWS
 
 
 @njit(cache=True)
@@ -38,7 +39,7 @@ def clear_terms(terms, pixel, n_lights):
         row = TERM_LIGHTS + LIGHT_TERMS * li
         for t in range(LT_ATTENUATION, LIGHT_TERMS):
             terms[r, c, row + t] = np.nan
-    for t in range(visibility_row(n_lights, 0, VISIBILITY_ROWS), terms.shape[2] - 9):
+    for t in range(visibility_row(n_lights, 0, VISIBILITY_ROWS), terms.shape[2] - PATH_ROWS):
         terms[r, c, t] = np.nan
 
 
@@ -64,7 +65,7 @@ def add_to_path(terms, pixel, path, w, colour):
     """What trace adds to the pixel's colour (w · colour), added to its path too."""
     if not wants_terms(terms):
         return
-    first = terms.shape[2] - 9 + 3 * path  # the paths are the last rows (path_rows)
+    first = terms.shape[2] - PATH_ROWS + 3 * path  # the paths are the last rows
     for ch in range(3):
         terms[pixel[0], pixel[1], first + ch] += w[ch] * colour[ch]
 
