@@ -135,7 +135,10 @@ def test_frame_bytes_counts_sample_buffers_and_shadow_maps(monkeypatch):
 
     for options in ({}, dict(shadows=True, shadow_map_size=size)):  # compiled, not traced
         lx.render(scene, camera, w, h, samples=4, **options)
-    plain, shadowed = peak(), peak(shadows=True, shadow_map_size=size)
+    # The least of three peaks: tracemalloc also counts what other Python threads (the
+    # xdist worker's I/O) allocate meanwhile, which only ever adds to one.
+    plain = min(peak() for _ in range(3))
+    shadowed = min(peak(shadows=True, shadow_map_size=size) for _ in range(3))
     assert 6 * size * size * 4 < shadowed - plain <= maps  # all six maps were drawn
 
 
