@@ -139,7 +139,10 @@ def test_frame_bytes_counts_sample_buffers_and_shadow_maps(monkeypatch):
     # xdist worker's I/O) allocate meanwhile, which only ever adds to one.
     plain = min(peak() for _ in range(3))
     shadowed = min(peak(shadows=True, shadow_map_size=size) for _ in range(3))
-    assert 6 * size * size * 4 < shadowed - plain <= maps  # all six maps were drawn
+    # All six maps were drawn (five would be 1.96 MB less). The two frames' small Python
+    # objects differ by a few KB either way (CI measured the difference 3.3 KB under the
+    # maps' 11.76 MB, in one of four runs), so the lower end allows 64 KiB of them.
+    assert 6 * size * size * 4 - (64 << 10) < shadowed - plain <= maps
 
 
 def test_a_frame_whose_shadow_maps_do_not_fit_is_refused(monkeypatch):
