@@ -82,7 +82,6 @@ class LuxelGroup(click.Group):
     def main(self, args=None, prog_name=None, complete_var=None, standalone_mode=True, **extra):
         if not standalone_mode:  # the caller handles exceptions itself
             return super().main(args, prog_name, complete_var, standalone_mode=False, **extra)
-        stopping.install()
         try:
             self._run(args, prog_name, complete_var, **extra)
         finally:
@@ -91,6 +90,7 @@ class LuxelGroup(click.Group):
     def _run(self, args, prog_name, complete_var, **extra):
         """The program, its errors and stops each ended as one line and an exit status."""
         try:
+            stopping.install()  # inside the try: a stop from its first moment is handled
             rv = super().main(args, prog_name or "luxel", complete_var, standalone_mode=False,
                               **extra)
             stopping.check()  # a stop that a library swallowed still ends the run

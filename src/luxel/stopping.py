@@ -69,12 +69,12 @@ def install():
     _requested = None
     if threading.current_thread() is not threading.main_thread():
         return
+    _watch_numba()  # first: a stop raised from here on must find the caller's try
     for signum in STOPPING:
         handler = signal.getsignal(signum)
         if handler in (signal.SIG_DFL, signal.default_int_handler, None):
             _installed.setdefault(signum, handler)
             signal.signal(signum, _on_signal)
-    _watch_numba()
 
 
 def uninstall():
