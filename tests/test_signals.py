@@ -17,7 +17,7 @@ import pytest
 
 import numpy as np
 
-from luxel import image, stopping
+from luxel import atomic, image, stopping
 
 SRC = Path(__file__).resolve().parents[1] / "src"
 SCENE = """\
@@ -198,6 +198,25 @@ def test_a_swallowed_stop_is_raised_again_before_a_file_is_renamed_into_place(ha
     except BaseException:
         pass
     with pytest.raises(stopping.Terminated):
+        image.save_image(np.zeros((4, 4, 3), np.uint8), tmp_path / "a.png")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize("signum, stop", [(signal.SIGTERM, stopping.Terminated),
+                                          (signal.SIGINT, KeyboardInterrupt)])
+def test_a_stop_just_after_the_temporary_is_made_leaves_no_file(handlers, tmp_path,
+                                                                 monkeypatch, signum, stop):
+    """The window a CI run hit: the signal came after mkstemp had made the file and before
+    its name was known to the clean-up, and the temporary stayed behind (exit 143)."""
+    real = atomic.tempfile.mkstemp
+
+    def mkstemp_then_signal(*args, **kwargs):
+        made = real(*args, **kwargs)
+        signal.raise_signal(signum)
+        return made
+
+    monkeypatch.setattr(atomic.tempfile, "mkstemp", mkstemp_then_signal)
+    with pytest.raises(stop):
         image.save_image(np.zeros((4, 4, 3), np.uint8), tmp_path / "a.png")
     assert list(tmp_path.iterdir()) == []
 

@@ -79,19 +79,26 @@ def atomic_path(target, suffix=""):
     folder = target.parent if str(target.parent) else Path(".")
     remove_stale_temporaries(folder)
     name = target.name[:100]                 # room for the pid and the random part
-    fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}.", suffix=".tmp" + suffix,
-                               dir=folder)
-    os.close(fd)
+    tmp = None
     try:
+        # Held: a stop that came between the file's creation and the name reaching `tmp`
+        # left the file behind (a CI run caught one). It is delivered as the block ends,
+        # inside this try, with the name known.
+        with stopping.held():
+            fd, tmp = tempfile.mkstemp(prefix=f".{name}.{os.getpid()}.",
+                                       suffix=".tmp" + suffix, dir=folder)
+            os.close(fd)
         yield tmp
         stopping.check()  # a stop a library swallowed meanwhile: no file, as for any stop
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, target)
     except BaseException:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
+        if tmp is not None:
+            with stopping.held():        # a second Ctrl-C must not leave it either
+                try:
+                    os.unlink(tmp)
+                except OSError:
+                    pass
         raise
 
 
