@@ -40,14 +40,21 @@ def luxel(folder, *args):
 
 
 @pytest.fixture(scope="module")
-def folder(tmp_path_factory):
-    """A folder with the scene, whose kernels are compiled (one small render)."""
+def warmed(tmp_path_factory):
+    """The scene's kernels compiled, once for the module (one small render)."""
     path = tmp_path_factory.mktemp("signals")
     (path / "s.yaml").write_text(SCENE)
     proc = luxel(path, "-o", "warm.png", "--width", "64", "--height", "48")
     out, err = proc.communicate(timeout=600)
     assert proc.returncode == 0, err
     return path
+
+
+@pytest.fixture
+def folder(warmed, tmp_path):
+    """A folder of the test's own with the scene (what one test leaves, no other sees)."""
+    (tmp_path / "s.yaml").write_text(SCENE)
+    return tmp_path
 
 
 def temporaries(folder):
