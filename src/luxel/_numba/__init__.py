@@ -4,7 +4,7 @@
 - ``startup``: Numba's numpy support imported without SciPy's BLAS probe;
 - ``buffers``: large per-frame arrays recycled between renders;
 - ``prefetch``: ask for table rows a few items ahead inside kernels;
-- ``schedule``: how parallel loops share screen regions between threads;
+- ``schedule``: how parallel loops share screen regions between threads, and those threads;
 - ``borrow``: arrays as views without reference counts, for the ray tracer's per-ray calls;
 - ``signatures``: read-only views, so a kernel compiles once for arrays of either kind.
 

@@ -1,4 +1,5 @@
-"""How parallel loops over screen regions share out their work between threads.
+"""How parallel loops over screen regions share out their work between threads, and the
+threads that run them.
 
 Numba's prange gives each thread one contiguous run of iterations, while the work on screen
 is uneven (a model in the middle, sky around it): a straight split leaves one thread with
@@ -8,7 +9,16 @@ and all of them walk down it in step, so the busiest thread has about the mean w
 closer to it than with the golden-ratio scatter used before. (Dealing the regions by an
 estimate of their work, triangles plus pixels, balanced the estimate but not the time.)
 The figures: docs/performance.md.
+
+The threads are luxel's own (`run_parts`), not Numba's ``parallel=True``: a parallel
+kernel compiles its loop a second time as a gufunc, after Numba's parfor passes over the
+whole inlined body, and that was half of a cold start (the first Phong render of the
+bunny compiled in 41.6 s of CPU with it, 22.6 s without). A parallel kernel is an ordinary
+``nogil`` kernel over a part of its loop, and the parts run at once on a pool's threads.
 """
+
+import os
+from concurrent.futures import ThreadPoolExecutor
 
 import numba
 import numpy as np
@@ -21,3 +31,38 @@ def interleaved(n, threads=None):
     kernels: compiled, an order would add to a cold start's compile.)"""
     T = max(1, min(n, threads or numba.get_num_threads()))
     return np.concatenate([np.arange(t, n, T, dtype=np.int64) for t in range(T)])
+
+
+_pool = None   # (pid, ThreadPoolExecutor): a forked child makes its own (threads do not fork)
+
+
+def _threads():
+    global _pool
+    if _pool is None or _pool[0] != os.getpid():
+        workers = max(1, numba.config.NUMBA_NUM_THREADS - 1)
+        _pool = (os.getpid(), ThreadPoolExecutor(workers, thread_name_prefix="luxel"))
+    return _pool[1]
+
+
+def run_parts(kernel, n, *args, threads=None):
+    """``kernel(first, end, *args)`` for T contiguous parts of range(n), at once on T
+    threads (the caller's and T − 1 of the pool's), split as ``prange`` and `interleaved`
+    split it: the first n mod T parts one item longer than the others. T = threads,
+    default Numba's thread count (numba.set_num_threads), at most NUMBA_NUM_THREADS.
+    ``kernel`` is ``@njit(nogil=True)`` and writes its results into arrays it is given;
+    each part writes only its own items.
+
+    It is first called with an empty part (0, 0) on the calling thread, which compiles (or
+    loads) it there if it must be: in the main thread, a signal waits for that
+    (luxel.stopping), and a pool thread never compiles."""
+    T = max(1, min(n, threads or numba.get_num_threads(), numba.config.NUMBA_NUM_THREADS))
+    if T == 1:
+        kernel(0, n, *args)
+        return
+    kernel(0, 0, *args)
+    ends = [t * (n // T) + min(t, n % T) for t in range(T + 1)]
+    pool = _threads()
+    others = [pool.submit(kernel, ends[t], ends[t + 1], *args) for t in range(1, T)]
+    kernel(ends[0], ends[1], *args)
+    for part in others:
+        part.result()

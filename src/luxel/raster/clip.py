@@ -79,7 +79,8 @@ def _clip_polygon(poly, count, scratch, plane, guard):
         da = _plane_distance(a[0], a[1], a[2], a[3], plane, guard)
         db = _plane_distance(b[0], b[1], b[2], b[3], plane, guard)
         if da >= 0.0:
-            scratch[out, :] = a
+            for c in range(7):   # (element loops: an array slice assignment costs Numba
+                scratch[out, c] = a[c]   # seconds of compiling its shape-error message)
             out += 1
         if (da >= 0.0) != (db >= 0.0):
             t = da / (da - db)
@@ -109,7 +110,8 @@ def clip_triangles(clip, faces, status, guard):
     nt = 0
     for f in todo:
         for k in range(3):
-            poly[k, :4] = clip[faces[f, k]]
+            for c in range(4):
+                poly[k, c] = clip[faces[f, k], c]
             poly[k, 4:] = 0.0
             poly[k, 4 + k] = 1.0
         count = 3
@@ -121,8 +123,10 @@ def clip_triangles(clip, faces, status, guard):
         if count < 3:
             continue
         for k in range(count):
-            vertices[nv + k] = poly[k, :4]
-            corner_bary[nv + k] = poly[k, 4:]
+            for c in range(4):
+                vertices[nv + k, c] = poly[k, c]
+            for c in range(3):
+                corner_bary[nv + k, c] = poly[k, 4 + c]
         for k in range(1, count - 1):
             triangles[nt, 0] = nv
             triangles[nt, 1] = nv + k

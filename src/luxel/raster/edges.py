@@ -11,7 +11,7 @@ lights the same pixels once over.
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .rasterize import SKIP, SWAPPED
 
@@ -41,15 +41,16 @@ def _line(color, depth, xa, ya, za, xb, yb, zb, offset, rgb, top):
             color[row, i, 0], color[row, i, 1], color[row, i, 2] = rgb
 
 
-@njit(cache=True, parallel=True)
-def draw_edges(color, depth, window, triangles, order, rgb, top=-1):
+@njit(cache=True, nogil=True)
+def draw_edges(first, end, color, depth, window, triangles, order, rgb, top):
     """Colour the edges of every triangle that was drawn (order != SKIP) into color, float32
     (H, W, 3), depth-tested against depth float32 (H, W); window (N, 4) the corners'
     window coordinates, triangles int32 (T, 3). Threads may write one pixel at once, always
     with the same colour. top: the buffers hold the band of pixel rows [top − H, top)
-    (y up) of a taller frame (−1: the frame itself)."""
+    (y up) of a taller frame (−1: the frame itself). A call draws triangles first ...
+    end − 1 (schedule.run_parts runs the parts at once)."""
     top = depth.shape[0] if top < 0 else top
-    for t in prange(triangles.shape[0]):
+    for t in range(first, end):
         if order[t] == SKIP:
             continue
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]

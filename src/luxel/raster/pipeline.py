@@ -13,11 +13,11 @@ from dataclasses import dataclass
 
 import numba
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .. import transforms as T
 from .._numba.buffers import frame_buffers
-from .._numba.schedule import interleaved
+from .._numba.schedule import interleaved, run_parts
 from .._numba.signatures import read_only
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
@@ -76,9 +76,9 @@ def _window(clip, v, viewport, limit, window, fixed):
         fixed[v, k] = np.int32(np.rint(min(max(window[v, k], -limit), limit) * SUBPIXEL))
 
 
-@njit(cache=True, parallel=True)
-def _vertices(positions, M, guard, viewport, limit, clip, codes, window, fixed):
-    for v in prange(positions.shape[0]):
+@njit(cache=True, nogil=True)
+def _vertices(first, end, positions, M, guard, viewport, limit, clip, codes, window, fixed):
+    for v in range(first, end):   # (run_parts: vertices in parallel)
         x, y, z = positions[v, 0], positions[v, 1], positions[v, 2]
         for r in range(4):
             clip[v, r] = M[r, 0] * x + M[r, 1] * y + M[r, 2] * z + M[r, 3]
@@ -93,7 +93,7 @@ def vertex_stage(positions, view_projection, width, height):
     n = len(positions)
     out = (frame_buffers.empty((n, 4), np.float64), frame_buffers.empty(n, np.uint8),
            frame_buffers.empty((n, 4), np.float64), frame_buffers.empty((n, 2), np.int32))
-    _vertices(positions, np.ascontiguousarray(view_projection, dtype=np.float64),
+    run_parts(_vertices, n, positions, np.ascontiguousarray(view_projection, dtype=np.float64),
               guard_band(width, height), T.viewport(width, height), 2.0 * GUARD_PIXELS, *out)
     return out
 
@@ -119,13 +119,10 @@ def clip_stage(clip, codes, faces, width, height):
     return new_vertices, triangles, skip, corner_bary, source
 
 
-@njit(cache=True, parallel=True)
-def _to_window(clip, viewport, limit):
-    window = np.empty_like(clip)
-    fixed = np.empty((clip.shape[0], 2), np.int32)
-    for v in prange(clip.shape[0]):
+@njit(cache=True, nogil=True)
+def _to_window(first, end, clip, viewport, limit, window, fixed):
+    for v in range(first, end):   # (run_parts)
         _window(clip, v, viewport, limit, window, fixed)
-    return window, fixed
 
 
 def viewport_stage(clip, width, height):
@@ -133,7 +130,10 @@ def viewport_stage(clip, width, height):
     after the divide by w, and 1/w (SPEC §1); plus x_w, y_w snapped to 1/SUBPIXEL of a pixel
     as int32 (N, 2), the coordinates coverage is decided on. (The vertex stage does this for
     the mesh's own vertices; here it is done for the vertices clipping adds.)"""
-    return _to_window(clip, T.viewport(width, height), 2.0 * GUARD_PIXELS)
+    window, fixed = np.empty_like(clip), np.empty((len(clip), 2), np.int32)
+    run_parts(_to_window, len(clip), clip, T.viewport(width, height), 2.0 * GUARD_PIXELS,
+              window, fixed)
+    return window, fixed
 
 
 def raster_attributes(draw, faces_and_pieces, n_vertices, corner_bary, source):
@@ -188,10 +188,11 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
                        frame_buffers.empty((rows, width), np.bool_))
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
-    rasterize_tiles(max(1, min(numba.get_num_threads(), len(start) - 1)), triangles, fixed,
-                    window, order, box, start, items, tiles_x, shift, width, bottom, top,
-                    n_faces, source, face, depth, coverage, multisample, tri_material, materials,
-                    uv, cutouts, table, n_levels, has_alpha, offsets)
+    threads = max(1, min(numba.get_num_threads(), len(start) - 1))
+    run_parts(rasterize_tiles, threads, threads, triangles, fixed, window, order, box, start,
+              items, tiles_x, shift, width, bottom, top, n_faces, source, face, depth, coverage,
+              multisample, tri_material, materials, uv, cutouts, table, n_levels, has_alpha,
+              offsets)
     return Fragments(face, depth, coverage, samples, order, multisample)
 
 
@@ -217,9 +218,9 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model, shadows)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     first, height = (0, len(color)) if band is None else band
-    SHADERS[mode](blocks, color, fragments.face, fragments.multisample, mesh, lighting, slot_of,
-                  texels, table, n_levels, background, NO_TERMS if terms is None else terms,
-                  (first, height))
+    run_parts(SHADERS[mode], len(blocks), blocks, color, fragments.face, fragments.multisample,
+              mesh, lighting, slot_of, texels, table, n_levels, background,
+              NO_TERMS if terms is None else terms, (first, height))
     return color
 
 
@@ -280,8 +281,8 @@ def raster_bands(draw, camera, width, height, mode, specular_model, cull_backfac
         color = shade(mode, fragments, draw, clip, camera.pack(), specular_model,
                       draw.packed_textures, background, terms, shadows, (first, height))
         if edges is not None or mode == WIREFRAME:
-            draw_edges(color, fragments.depth, staged[0], staged[2], fragments.order,
-                       tuple(np.float32(c) for c in edges), height - first)
+            run_parts(draw_edges, len(staged[2]), color, fragments.depth, staged[0], staged[2],
+                      fragments.order, tuple(np.float32(c) for c in edges), height - first)
         yield color, fragments
         del color, fragments  # the pool reuses a band's buffers once its consumer drops them
 

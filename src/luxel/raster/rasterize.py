@@ -25,9 +25,10 @@ face and the pixel (``perspective_barycentrics``), so the fragment buffer stays 
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
+from .._numba.schedule import run_parts
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
 
@@ -92,7 +93,6 @@ def range_size(n):
     return max(1, (n + RANGES - 1) // RANGES)
 
 
-@njit(cache=True, parallel=True)
 def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n_drawn,
                     tiles_x, tile_count, reach=0, bottom=0, top=-1, shift=TILE_SHIFT):
     """Orientation and scissored pixel box of every triangle, the list of those drawn, and
@@ -113,12 +113,20 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
     bottom, top: the band of pixel rows [bottom, top) (y up; top −1: the height) being
     drawn. order and box are the whole frame's (so they do not depend on the band); only
     triangles whose box reaches the band are listed, in tiles counted from its bottom row.
+    The ranges are set up in parallel (run_parts).
     """
-    top = height if top < 0 else top
+    run_parts(_setup_ranges, RANGES, fixed, tris, skip, width, height, cull, order, box, drawn,
+              n_drawn, tiles_x, tile_count, reach, bottom, height if top < 0 else top, shift)
+
+
+@njit(cache=True, nogil=True)
+def _setup_ranges(first, end_range, fixed, tris, skip, width, height, cull, order, box, drawn,
+                  n_drawn, tiles_x, tile_count, reach, bottom, top, shift):
+    """setup_triangles for the ranges first ... end_range − 1."""
     lo, hi = SUBPIXEL // 2 - reach, SUBPIXEL // 2 + reach  # the samples' extent in a pixel
     n = tris.shape[0]
     size = range_size(n)
-    for r in prange(RANGES):
+    for r in range(first, end_range):
         k = r * size
         end = min(n, (r + 1) * size)
         for t in range(r * size, end):
@@ -157,7 +165,6 @@ def setup_triangles(fixed, tris, skip, width, height, cull, order, box, drawn, n
         n_drawn[r] = k - r * size
 
 
-@njit(cache=True, parallel=True)
 def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 30,
                   shift=TILE_SHIFT):
     """List each drawn triangle in every tile its box overlaps, keeping submission order.
@@ -169,8 +176,15 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 3
     order, and the ranges are listed in parallel. bottom, top: the band of rows [bottom,
     top) (y up) the tiles cover (setup_triangles); shift: log2 of the tile width in pixels.
     """
+    start, fill, items = _bin_starts(tile_count)
+    run_parts(_bin_ranges, RANGES, drawn, n_drawn, box, tiles_x, bottom, top, shift, fill, items)
+    return start, items
+
+
+@njit(cache=True)
+def _bin_starts(tile_count):
+    """Where each tile's list starts in items, and where in it each range writes first."""
     n_tiles = tile_count.shape[1]
-    size = range_size(drawn.shape[0])
     start = np.empty(n_tiles + 1, np.int64)
     fill = np.empty((RANGES, n_tiles), np.int64)  # where range r writes next in tile k
     total = 0
@@ -180,8 +194,14 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 3
             fill[r, k] = total
             total += tile_count[r, k]
     start[n_tiles] = total
-    items = np.empty(total, np.int32)
-    for r in prange(RANGES):
+    return start, fill, np.empty(total, np.int32)
+
+
+@njit(cache=True, nogil=True)
+def _bin_ranges(first, end_range, drawn, n_drawn, box, tiles_x, bottom, top, shift, fill, items):
+    """bin_triangles' lists for the ranges first ... end_range − 1."""
+    size = range_size(drawn.shape[0])
+    for r in range(first, end_range):
         for m in range(r * size, r * size + n_drawn[r]):
             t = drawn[m]
             for ty in range((max(box[t, 1], bottom) - bottom) // TILE_HEIGHT,
@@ -189,7 +209,6 @@ def bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom=0, top=1 << 3
                 for tx in range(box[t, 0] >> shift, (box[t, 2] >> shift) + 1):
                     items[fill[r, ty * tiles_x + tx]] = t
                     fill[r, ty * tiles_x + tx] += 1
-    return start, items
 
 
 @njit(cache=True, inline="always")
@@ -362,13 +381,14 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
         e2_row += e2_dy
 
 
-@njit(cache=True, parallel=True)
-def rasterize_tiles(threads, tris, fixed, window, order, box, start, items, tiles_x, shift, width,
-                    bottom, top, n_faces, source, face_id, depth, coverage, multisample,
-                    tri_material, materials, uv, texels, table, n_levels, texture_alpha,
-                    offsets):
+@njit(cache=True, nogil=True)
+def rasterize_tiles(first, end, threads, tris, fixed, window, order, box, start, items, tiles_x,
+                    shift, width, bottom, top, n_faces, source, face_id, depth, coverage,
+                    multisample, tri_material, materials, uv, texels, table, n_levels,
+                    texture_alpha, offsets):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel), dealt
     to the ``threads`` threads like cards (tile k to thread k mod threads, schedule.py);
+    a call draws the tiles of threads first ... end − 1 (run_parts runs one per thread);
     each first clears its pixels (face −1, depth 1.0 the far plane, coverage 0), which then
     stay in cache for its triangles. Tiles are 1 << shift pixels wide (tile_shift).
 
@@ -399,7 +419,7 @@ def rasterize_tiles(threads, tris, fixed, window, order, box, start, items, tile
     sample_y = np.empty(n_samples)
     for k in range(n_samples):
         sample_x[k], sample_y[k] = offsets[k, 0] / SUBPIXEL, offsets[k, 1] / SUBPIXEL
-    for thread in prange(threads):
+    for thread in range(first, end):   # (run_parts: threads first ... end − 1 of threads)
         at_sample = np.empty((3, n_samples), np.int64)
         full = np.zeros(3, np.int64)
         if multisample is not None:  # this thread's tile buffers, reused tile after tile

@@ -22,7 +22,7 @@ material keeps the single clamped sum (extra = 0).
 """
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
 from ..scene.camera import PACKED_EYE, PACKED_FORWARD, PACKED_ORTHOGRAPHIC
@@ -338,11 +338,12 @@ def _resolve(color, resolve, resolve_row, resolve_column, n_resolve, n_samples):
 
 
 @njit(cache=True, inline="always")  # into one kernel per mode (SHADERS), which fixes ``mode``
-def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
-                    table, n_levels, background, terms, band):
+def shade_fragments(mode, first_block, end_block, blocks, color, face, multisample, mesh,
+                    lighting, slot_of, texels, table, n_levels, background, terms, band):
     """Colour every pixel of the fragment buffer face (H, W) in ``mode`` into color,
     float32 (H, W, 3), in [0, 1], blocks of BLOCK_ROWS rows in parallel, in the order
-    ``blocks`` (schedule.interleaved).
+    ``blocks`` (schedule.interleaved): a call shades blocks[first_block:end_block]
+    (schedule.run_parts runs the parts at once).
 
     multisample: None (one sample, the pixel's centre), or (sample_face (H, W·N), mixed
     (H, W)) as pipeline.Fragments has them: each face seen by some sample of a pixel is
@@ -380,7 +381,7 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
     ndc_x, ndc_y = pixel_ndc(W, frame_height)
     ndc_y = ndc_y[first:first + H]
     pattern = _background_pattern(terms, lights.shape[0])
-    for b in prange(blocks.shape[0]):
+    for b in range(first_block, end_block):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
         # the block's pixels lists the covered ones and writes the background elsewhere.
@@ -484,26 +485,27 @@ def shade_fragments(mode, blocks, color, face, multisample, mesh, lighting, slot
 
 # One parallel kernel per mode: inlined with its mode a constant, shade_fragments keeps only
 # that mode's step, so a program that renders in one mode compiles one (on the first run,
-# compiling all three steps into one kernel cost seconds of a cold start).
-@njit(cache=True, parallel=True)
-def shade_flat(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table, n_levels,
-              background, terms, band):
-    shade_fragments(FLAT, blocks, color, face, multisample, mesh, lighting, slot_of, texels, table,
-                    n_levels, background, terms, band)
+# compiling all three steps into one kernel cost seconds of a cold start). Each shades the
+# blocks first ... end − 1 (schedule.run_parts).
+@njit(cache=True, nogil=True)
+def shade_flat(first, end, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
+               table, n_levels, background, terms, band):
+    shade_fragments(FLAT, first, end, blocks, color, face, multisample, mesh, lighting, slot_of,
+                    texels, table, n_levels, background, terms, band)
 
 
-@njit(cache=True, parallel=True)
-def shade_gouraud(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table,
-                  n_levels, background, terms, band):
-    shade_fragments(GOURAUD, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
-                    table, n_levels, background, terms, band)
+@njit(cache=True, nogil=True)
+def shade_gouraud(first, end, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
+                  table, n_levels, background, terms, band):
+    shade_fragments(GOURAUD, first, end, blocks, color, face, multisample, mesh, lighting,
+                    slot_of, texels, table, n_levels, background, terms, band)
 
 
-@njit(cache=True, parallel=True)
-def shade_phong(blocks, color, face, multisample, mesh, lighting, slot_of, texels, table,
-                n_levels, background, terms, band):
-    shade_fragments(PHONG, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
-                    table, n_levels, background, terms, band)
+@njit(cache=True, nogil=True)
+def shade_phong(first, end, blocks, color, face, multisample, mesh, lighting, slot_of, texels,
+                table, n_levels, background, terms, band):
+    shade_fragments(PHONG, first, end, blocks, color, face, multisample, mesh, lighting, slot_of,
+                    texels, table, n_levels, background, terms, band)
 
 
 SHADERS = {FLAT: shade_flat, GOURAUD: shade_gouraud, PHONG: shade_phong}

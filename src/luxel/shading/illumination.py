@@ -412,9 +412,10 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
             extra[c][a:b] = mat[MAT_EMISSION + c]
     explaining = wants_terms(terms)
     if explaining:
-        for c in range(3):
-            terms[TERM_AMBIENT + c][:] = base[c]
-            terms[TERM_EMISSION + c][:] = extra[c]
+        for c in range(3):   # element loops: see clip._clip_polygon
+            for i in range(n):
+                terms[TERM_AMBIENT + c, i] = base[c, i]
+                terms[TERM_EMISSION + c, i] = extra[c, i]
     for k in range(lights.shape[0]):
         light = lights[k]
         _light_weights(light, P, N, V, specular_model, diffuse, specular, specular_factor)
@@ -426,7 +427,9 @@ def illuminate_batch(P, N, V, material, materials, lights, ambient, specular_mod
                 diffuse[i] *= visibility[k, i]
                 specular_factor[i] *= visibility[k, i]
             if explaining:
-                terms[visibility_row(lights.shape[0], k, 1)][:] = visibility[k]
+                row_v = visibility_row(lights.shape[0], k, 1)
+                for i in range(n):
+                    terms[row_v, i] = visibility[k, i]
         for r in range(runs.shape[0] - 1):
             a, b = runs[r], runs[r + 1]
             mat = materials[material[a]]
