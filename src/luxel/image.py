@@ -17,13 +17,14 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 from PIL import Image
 
 # the atomic writer, by the names it had here (luxel.sequence, the scene writer, tests)
 from .atomic import (ABANDONED_SECONDS, STALE_SECONDS, TEMPORARY,  # noqa: F401
                      atomic_path, atomic_write, remove_stale_temporaries)
 from . import stopping
+from ._numba.schedule import run_parts
 from .errors import LuxelError
 
 
@@ -84,17 +85,22 @@ _TABLES = []
 
 
 def srgb_tables():
+    """(bucket -> the code of its smallest value, uint8 (2^18,); bucket -> the step to the
+    next code, float32 (2^18,): steps[code + 1] of _srgb_tables, looked up by the bucket
+    itself, so that encode_srgb's two loads do not wait on each other)."""
     if not _TABLES:
-        _TABLES.append(_srgb_tables())
+        buckets, steps = _srgb_tables()
+        _TABLES.append((buckets, steps[buckets.astype(np.int64) + 1]))
     return _TABLES[0]
 
 
-@njit(cache=True, parallel=True)
-def encode_linear(color, first, out):
+@njit(cache=True, nogil=True)
+def encode_linear(first_row, end_row, color, first, out):
     """out[r] = round(255 · clamp(color[first + r], 0, 1)) in float32 arithmetic, as NumPy
-    computes it (rows of W·C values; NaN gives 0, as NumPy's cast does here). Rounding
-    half to even is (x + 1.5 · 2^23) - 1.5 · 2^23, exact for 0 <= x <= 255 in float32."""
-    for r in prange(out.shape[0]):
+    computes it (rows of W·C values; NaN gives 0, as NumPy's cast does here), for rows
+    first_row ... end_row − 1 of out (run_parts runs the parts at once). Rounding half to
+    even is (x + 1.5 · 2^23) - 1.5 · 2^23, exact for 0 <= x <= 255 in float32."""
+    for r in range(first_row, end_row):
         src, dst = color[first + r], out[r]
         for i in range(dst.shape[0]):
             c = src[i]
@@ -104,15 +110,16 @@ def encode_linear(color, first, out):
             dst[i] = np.uint8(np.int32(x))
 
 
-@njit(cache=True, parallel=True)
-def encode_srgb(color, bits, first, out, buckets, steps):
+@njit(cache=True, nogil=True)
+def encode_srgb(first_row, end_row, color, bits, first, out, buckets, next_step):
     """out[r] = the sRGB code of color[first + r]: the code of the value's bucket (its
-    bits >> _SHIFT), one more when the value reaches the next step."""
-    for r in prange(out.shape[0]):
+    bits >> _SHIFT), one more when the value reaches the bucket's next step (srgb_tables);
+    rows first_row ... end_row − 1 of out."""
+    for r in range(first_row, end_row):
         src, key, dst = color[first + r], bits[first + r], out[r]
         for i in range(dst.shape[0]):
-            k = buckets[key[i] >> _SHIFT]
-            dst[i] = k + np.uint8(src[i] >= steps[k + 1])
+            b = key[i] >> _SHIFT
+            dst[i] = buckets[b] + np.uint8(src[i] >= next_step[b])
 
 
 def _compiled_input(color):
@@ -133,9 +140,10 @@ def to_uint8(color, srgb=False, rows=None, out=None):
     flat = color.reshape(len(color), -1)
     rows = out.reshape(len(out), -1)
     if srgb:
-        encode_srgb(flat, flat.view(np.uint32), first, rows, *srgb_tables())
+        run_parts(encode_srgb, len(rows), flat, flat.view(np.uint32), first, rows,
+                  *srgb_tables())
     else:
-        encode_linear(flat, first, rows)
+        run_parts(encode_linear, len(rows), flat, first, rows)
     return out
 
 
@@ -177,14 +185,18 @@ def _filtered(kind, row, up, i, bpp):
     return (x - _paeth(a, b, c)) & 255
 
 
-@njit(cache=True, parallel=True)
 def filter_rows(rows, previous, bpp, out):
     """PNG scanlines out (R, N + 1): a filter byte, then the filtered bytes, for rows (R, N)
     of bytes; ``previous`` (N,) is the row above the first (zeros at the top), bpp the
     bytes per pixel. Each row takes the filter whose output has the least sum of
-    |signed byte|, the heuristic libpng and Pillow use."""
-    R, N = rows.shape
-    for r in prange(R):
+    |signed byte|, the heuristic libpng and Pillow use. Rows in parallel (run_parts)."""
+    run_parts(_filter_rows, len(rows), rows, previous, bpp, out)
+
+
+@njit(cache=True, nogil=True)
+def _filter_rows(first_row, end_row, rows, previous, bpp, out):
+    N = rows.shape[1]
+    for r in range(first_row, end_row):
         row = rows[r]
         up = rows[r - 1] if r > 0 else previous
         best, best_cost = 0, -1
