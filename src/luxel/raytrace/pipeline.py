@@ -10,6 +10,7 @@ import weakref
 import numba
 import numpy as np
 
+from .._numba.schedule import run_parts
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
 from .bvh import build_bvh
@@ -174,10 +175,11 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     rays = camera_rays(camera, width, height)
     bands = np.linspace(first, end, min(BANDS, end - first) + 1).astype(int)
     for k in range(len(bands) - 1):
-        render_rows(bands[k], bands[k + 1], width, height, int(samples), rays, view_projection,
-                    geometry, draw.materials, draw.lights, draw.ambient, background,
-                    (texels, table, n_levels, has_alpha), options, color, depth, face_id,
-                    numba.get_num_threads(), NO_TERMS if terms is None else terms, first)
+        tasks = max(1, min(numba.get_num_threads(), bands[k + 1] - bands[k]))
+        run_parts(render_rows, tasks, tasks, int(bands[k]), int(bands[k + 1]), width, height,
+                  int(samples), rays, view_projection, geometry, draw.materials, draw.lights,
+                  draw.ambient, background, (texels, table, n_levels, has_alpha), options,
+                  color, depth, face_id, NO_TERMS if terms is None else terms, first)
         if progress is not None:
             progress(bands[k + 1] - first, end - first)
     hit = face_id >= 0

@@ -23,7 +23,7 @@ incoming ray, as POV-Ray does).
 import math
 
 import numpy as np
-from numba import njit, prange
+from numba import njit
 
 from ..shading.illumination import (MAT_FILTER, MAT_IOR, MAT_REFLECTIVITY, MAT_TEXTURE,
                                     MAT_TRANSPARENCY, MAT_WRAP_S, MAT_WRAP_T, illuminate_parts,
@@ -231,23 +231,22 @@ def _vector(a, k):
     return (a[k], a[k + 1], a[k + 2])
 
 
-@njit(cache=True, parallel=True)
-def render_rows(row0, row1, width, height, samples, camera, view_projection, geometry, materials,
-                lights, ambient, background, textures, options, color, depth, face_id,
-                n_threads, terms, first=0):
+@njit(cache=True, nogil=True)
+def render_rows(first_task, end_task, tasks, row0, row1, width, height, samples, camera,
+                view_projection, geometry, materials, lights, ambient, background, textures,
+                options, color, depth, face_id, terms, first):
     """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
     jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
     color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
-    face_id int32 (H, W). n_threads: numba's thread count, passed in (calling
-    numba.get_num_threads here would keep this function out of the on-disk cache).
+    face_id int32 (H, W). The rows are dealt to ``tasks`` tasks, one per thread; a call
+    runs tasks first_task ... end_task − 1 (schedule.run_parts runs them at once).
     terms: NO_TERMS, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1).
     first: the buffers' row 0 is image row ``first`` (they hold a band of the image)."""
-    # One task per thread, each tracing every n_threads-th row: neighbouring rows cost
+    # One task per thread, each tracing every tasks-th row: neighbouring rows cost
     # about the same, so the threads finish together (a contiguous split of the band can
     # give one thread all the rows through a glass sphere and the other plain floor).
-    tasks = max(min(n_threads, row1 - row0), 1)
-    for task in prange(tasks):
+    for task in range(first_task, end_task):
         work = (np.empty((STACK, STACK_FIELDS)), np.ones((lights.shape[0], 3)),
                 np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
         for row in range(row0 + task, row1, tasks):
