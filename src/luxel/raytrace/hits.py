@@ -14,7 +14,7 @@ from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_UV, MAT_WRAP_S, 
     material_uv
 from ..shading.textures import sample
 from ..shading.vec import cross, dot, normalize, sub
-from .bvh import closest_hit_stack
+from .bvh import closest_hit_wide
 from .intersect import ray_sphere
 from .shapes import (SHAPE_MATERIAL, intersect_shape, shape_normal, shape_point, shape_uv,
                      shape_uv_density)
@@ -36,8 +36,9 @@ def nearest_hit(o, d, tmin, tmax, geometry, scratch):
     geometry: records.Geometry; scratch: the BVH traversal stacks (int32 (STACK_SIZE,),
     float64 (STACK_SIZE,))."""
     g = geometry
-    t, face, b1, b2 = closest_hit_stack(g.lo, g.hi, g.first, g.count, g.order, g.tri, o, d,
-                                        tmin, tmax, scratch[0], scratch[1])
+    t, face, b1, b2 = closest_hit_wide(g.wide_bounds, g.wide_child, g.wide_size, g.wide_split,
+                                       g.lo, g.hi, g.first, g.count, g.order, g.tri, o, d,
+                                       tmin, tmax, scratch[0], scratch[1])
     centres, radii, shapes = g.centres, g.radii, g.shapes
     kind = TRIANGLE if face >= 0 else MISS
     index = face

@@ -13,7 +13,7 @@ import numpy as np
 from .._numba.schedule import run_parts
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
-from .bvh import build_bvh
+from .bvh import build_bvh, build_wide
 from .records import Geometry, TraceOptions
 from .shapes import SHAPE_SIZE, pack_box, pack_plane
 from .trace import render_rows
@@ -109,7 +109,7 @@ def prepare_geometry(draw, analytic):
             draw.face_material[face_ids], draw.face_flat[face_ids],
             np.array(centres, np.float64).reshape(-1, 3), np.array(radii, np.float64),
             np.array(materials, np.int32), np.array(frames, np.float64).reshape(-1, 9),
-            np.array(shapes, np.float64).reshape(-1, SHAPE_SIZE)), mapped
+            np.array(shapes, np.float64).reshape(-1, SHAPE_SIZE), *build_wide(bvh)), mapped
 
 
 _PREPARED = {}  # (id(positions), id(faces), analytic) -> (weakrefs, prepared)

@@ -14,8 +14,9 @@ import numpy as np
 
 class Geometry(NamedTuple):
     """Everything a ray can hit. The first six fields are the BVH's (bvh.BVH), over the
-    triangles the tracer does not replace by exact shapes; F faces, V vertices,
-    S analytic spheres, K other analytic shapes (shapes.py)."""
+    triangles the tracer does not replace by exact shapes, and the last four its BVH4's
+    (bvh.WideBVH), which rays traverse; F faces, V vertices, S analytic spheres, K other
+    analytic shapes (shapes.py)."""
     lo: np.ndarray               # float64 (N, 3): BVH node boxes
     hi: np.ndarray               # float64 (N, 3)
     first: np.ndarray            # int32 (N,)
@@ -33,6 +34,10 @@ class Geometry(NamedTuple):
     sphere_material: np.ndarray  # int32 (S,)
     sphere_frame: np.ndarray     # float64 (S, 9): local -> world rotation, row-major
     shapes: np.ndarray           # float64 (K, shapes.SHAPE_SIZE): planes and boxes
+    wide_bounds: np.ndarray      # float32 (M, 6, 4): the BVH4 (bvh.WideBVH) over the BVH
+    wide_child: np.ndarray       # int32 (M, 4)
+    wide_size: np.ndarray        # int32 (M, 4)
+    wide_split: np.ndarray       # int32 (N,)
 
 
 # The camera as primary rays see it (pipeline.camera_rays): float64 (CAMERA_SIZE,), world

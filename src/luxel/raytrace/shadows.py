@@ -10,7 +10,7 @@ from numba import njit
 
 from ..shading.illumination import LIGHT_POSITION, MAT_TRANSPARENCY, area_point, incidence, \
     point_incidence, shadow_rays
-from .bvh import any_hit_stack
+from .bvh import any_hit_wide
 from .hits import MISS, SHADOW_STEPS, material_of, visible_hit
 from .intersect import ray_sphere
 from .shapes import SHAPE_MATERIAL, intersect_shape
@@ -121,7 +121,8 @@ def _through_spheres(P, L, tmin, end, geometry, materials, stack):
             if t < ts:
                 ts, m = t, int(shapes[k, SHAPE_MATERIAL])
         bound = np.nextafter(ts, math.inf) if m >= 0 else end  # t < bound: t <= ts
-        if any_hit_stack(g.lo, g.hi, g.first, g.count, g.order, g.tri, P, L, near, bound, stack):
+        if any_hit_wide(g.wide_bounds, g.wide_child, g.wide_size, g.tri, P, L, near, bound,
+                        stack):
             return (0.0, 0.0, 0.0)
         if m < 0:
             return light_left

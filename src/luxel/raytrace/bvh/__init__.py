@@ -67,7 +67,9 @@ within MAX_DEPTH for any input.
 from .build import BINS, BVH, C_TRAV, LEAF_SIZE, MAX_DEPTH, build_bvh
 from .traverse import (STACK_SIZE, any_hit, any_hit_bvh, any_hit_stack, closest_hit,
                        closest_hit_bvh, closest_hit_rays, closest_hit_stack)
+from .wide import WIDTH, WideBVH, any_hit_wide, build_wide, closest_hit_wide
 
 __all__ = ["BVH", "build_bvh", "closest_hit", "any_hit", "closest_hit_stack", "any_hit_stack",
            "closest_hit_bvh", "any_hit_bvh", "closest_hit_rays",
-           "BINS", "LEAF_SIZE", "C_TRAV", "MAX_DEPTH", "STACK_SIZE"]
+           "WideBVH", "build_wide", "closest_hit_wide", "any_hit_wide",
+           "BINS", "LEAF_SIZE", "C_TRAV", "MAX_DEPTH", "STACK_SIZE", "WIDTH"]

@@ -7,8 +7,9 @@ from numba.core import cgutils
 from numba.extending import intrinsic, overload
 
 from ..intersect import inverse_direction, ray_box_interval, ray_triangle
+from .build import MAX_DEPTH
 
-STACK_SIZE = 64    # traversal stack entries (> build.MAX_DEPTH)
+STACK_SIZE = 3 * MAX_DEPTH + 4  # traversal stack entries: a wide node pops one and pushes <= 4
 
 
 @intrinsic
