@@ -75,3 +75,21 @@ def test_run_parts_raises_what_a_part_raised():
 
     with pytest.raises(ValueError, match="part at 5"):
         run_parts(kernel, 10, threads=2)
+
+
+@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs two threads")
+def test_a_stop_in_the_callers_part_waits_for_the_other_parts():
+    """Ctrl-C (or an error) in the calling thread's part: the other parts, which write into
+    the same arrays, have ended when it reaches the caller."""
+    ended = []
+
+    def kernel(first, end):
+        if first == 0 and end > 0:
+            raise KeyboardInterrupt
+        if end > first:
+            threading.Event().wait(0.3)
+            ended.append(first)
+
+    with pytest.raises(KeyboardInterrupt):
+        run_parts(kernel, 10, threads=2)
+    assert ended == [5]

@@ -18,7 +18,7 @@ bunny compiled in 41.6 s of CPU with it, 22.6 s without). A parallel kernel is a
 """
 
 import os
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 
 import numba
 import numpy as np
@@ -63,6 +63,12 @@ def run_parts(kernel, n, *args, threads=None):
     ends = [t * (n // T) + min(t, n % T) for t in range(T + 1)]
     pool = _threads()
     others = [pool.submit(kernel, ends[t], ends[t + 1], *args) for t in range(1, T)]
-    kernel(ends[0], ends[1], *args)
-    for part in others:
-        part.result()
+    try:
+        kernel(ends[0], ends[1], *args)
+        for part in others:
+            part.result()
+    except BaseException:
+        # A signal (KeyboardInterrupt) or an error: the other parts still write into the
+        # arrays, which the caller's buffer pool may hand to the next frame, so they end first.
+        wait(others)
+        raise
