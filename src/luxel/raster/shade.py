@@ -172,14 +172,15 @@ def _store_terms(terms, block, k, r, c, texel, n_lights):
 
 
 @njit(cache=True)
-def lights_visible(shadows, lights, P, N):
+def lights_visible(shadows, lights, P, N, terms):
     """None when the frame has no shadows (shadows is None: pruned as Numba compiles), else
     float64 (n_lights, n): each light's visibility at each point of P with normal N,
-    float64 (3, n), by its shadow maps (shadows.light_visibility)."""
+    float64 (3, n), by its shadow maps (shadows.visibility_batch: looked up at every point
+    only when the point batch's terms, which record it, are wanted)."""
     if shadows is None:
         return None
     visibility = np.empty((lights.shape[0], P.shape[1]))
-    visibility_batch(shadows, lights, P, N, visibility)
+    visibility_batch(shadows, lights, P, N, visibility, wants_terms(terms))
     return visibility
 
 
@@ -194,7 +195,7 @@ def store_lit(P, N, V, material, materials, lights, ambient, specular_model, sha
     m = P.shape[1]
     base, extra = np.empty((3, m)), np.empty((3, m))
     illuminate_batch(P, N, V, material, materials, lights, ambient, specular_model, base, extra,
-                     terms, lights_visible(shadows, lights, P, N))
+                     terms, lights_visible(shadows, lights, P, N, terms))
     for j in range(m):
         _store_parts(out, j, materials[material[j]], (base[0, j], base[1, j], base[2, j]),
                      (extra[0, j], extra[1, j], extra[2, j]))
@@ -448,7 +449,8 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
             phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V)
             illuminate_batch(P, N, V, frag_material, materials, lights, ambient, specular_model,
-                             base, extra, block_terms, lights_visible(shadows, lights, P, N))
+                             base, extra, block_terms,
+                             lights_visible(shadows, lights, P, N, block_terms))
         elif mode == FLAT:
             block_terms, term_column = flat_parts(
                 frag_face, frag_material, faces, vertices, camera, materials, lights, ambient,

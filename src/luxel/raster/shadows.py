@@ -6,7 +6,7 @@ back face occludes as well): an orthographic map along a directional light, fitt
 the scene's bounding sphere; a perspective map down a spot light's axis over its cone;
 and a cube map (six 90° perspective maps) around a point light. A shaded point P is lit
 by that light when its own window depth in the light's map, less a bias, is at most the
-map's (``light_visibility``); else that light's diffuse and specular terms drop out of
+map's (``visibility_batch``); else that light's diffuse and specular terms drop out of
 eq. (26) (its visibility factor is 0, as a blocked shadow ray's). With ``pcf`` the
 visibility is the share of the 3x3 texels around P that pass (percentage-closer
 filtering), a soft edge one texel wide either side.
@@ -50,7 +50,7 @@ MAP_KIND = {POINT: CUBE_MAP, AREA: CUBE_MAP, SPOT: PERSPECTIVE_MAP,
 #: How many maps a map kind draws.
 MAP_COUNT = {CUBE_MAP: 6, PERSPECTIVE_MAP: 1, ORTHOGRAPHIC_MAP: 1}
 
-# A cube map's faces, in the order light_visibility picks them (+x, −x, +y, −y, +z, −z):
+# A cube map's faces, in the order _map_of picks them (+x, −x, +y, −y, +z, −z):
 # the direction each looks and an up vector not parallel to it.
 CUBE_FACES = (((1, 0, 0), (0, 1, 0)), ((-1, 0, 0), (0, 1, 0)), ((0, 1, 0), (0, 0, -1)),
               ((0, -1, 0), (0, 0, 1)), ((0, 0, 1), (0, 1, 0)), ((0, 0, -1), (0, 1, 0)))
@@ -125,7 +125,7 @@ def _face_sees(axis, up, centre, radius):
     """Whether the 90° cube face looking along ``axis`` (``up`` one of its side axes) can see
     any of the sphere (``centre`` relative to the light, ``radius``): inside each of the
     face's four side planes p·axis >= |p·e| by at least −radius. A face that sees nothing
-    is left out (its light_visibility is then 1: nothing there casts a shadow)."""
+    is left out (its visibility is then 1: nothing there casts a shadow)."""
     side = np.cross(axis, up)
     return all(centre @ (axis + sign * e) / math.sqrt(2.0) >= -radius
                for e in (up, side) for sign in (1.0, -1.0))
@@ -179,54 +179,74 @@ def _cube_face(x, y, z):
 
 
 @njit(cache=True, inline="always")
-def light_visibility(shadow, light_index, light, P, N):
-    """How much of light ``light_index`` (its packed row ``light``) reaches point P (unit
-    normal N) by its shadow maps: 1 lit, 0 occluded, between with PCF. A point outside the
-    light's maps (beyond a spot's cone, nearer than the near plane) counts as lit: nothing
-    in the maps lies between it and the light."""
-    depth, matrices, params, maps_of, map_kind, filter_code = shadow
+def _map_of(maps_of, map_kind, light_index, light, P, N, everywhere):
+    """The map that holds point P (unit normal N) for light ``light_index`` (its packed row
+    ``light``): its index, or −1 when P counts as lit without a look-up — P at a point
+    light's position, a cube face that sees none of the scene, or (unless ``everywhere``)
+    the light clearly behind P's surface (BEHIND)."""
     kind = map_kind[light_index]
     if kind == ORTHOGRAPHIC_MAP:  # along the light's direction
-        L = (-light[LIGHT_DIRECTION], -light[LIGHT_DIRECTION + 1], -light[LIGHT_DIRECTION + 2])
+        tx, ty, tz = -light[LIGHT_DIRECTION], -light[LIGHT_DIRECTION + 1], \
+            -light[LIGHT_DIRECTION + 2]
         m = maps_of[light_index, 0]
     else:
         tx = light[LIGHT_POSITION] - P[0]
         ty = light[LIGHT_POSITION + 1] - P[1]
         tz = light[LIGHT_POSITION + 2] - P[2]
-        d = math.sqrt(tx * tx + ty * ty + tz * tz)
-        if d == 0.0:
-            return 1.0
-        L = (tx / d, ty / d, tz / d)
+        if tx * tx + ty * ty + tz * tz == 0.0:  # (the distance _in_map takes is 0)
+            return -1
         m = maps_of[light_index, _cube_face(-tx, -ty, -tz) if kind == CUBE_MAP else 0]
-        if m < 0:  # a cube face that sees none of the scene
-            return 1.0
+    if not everywhere:
+        facing = N[0] * tx + N[1] * ty + N[2] * tz
+        if facing < 0.0 and facing * facing > BEHIND * BEHIND * (tx * tx + ty * ty + tz * tz):
+            return -1
+    return m
+
+
+@njit(cache=True, inline="always")
+def _in_map(Q, toward, orthographic, M, perspective, near, far, texel_size, size, pcf, P, N):
+    """Point P (unit normal N) in a map of ``size`` texels square (view_projection M,
+    params perspective, near, far, texel) of light ``light`` → (xw, yw, zw, z): its window
+    position in the map, and its depth less the bias as the map stores depths (float32);
+    xw −1 for a point nearer than a perspective map's near plane (lit). No branch that
+    depends on the point: a run of points in one map is one vector loop."""
+    if orthographic:
+        L = toward
+    else:
+        tx, ty, tz = Q[0] - P[0], Q[1] - P[1], Q[2] - P[2]
+        d = math.sqrt(tx * tx + ty * ty + tz * tz)
+        L = (tx / d, ty / d, tz / d)
     c = abs(N[0] * L[0] + N[1] * L[1] + N[2] * L[2])
-    slope = MAX_SLOPE if c * MAX_SLOPE <= math.sqrt(max(1.0 - c * c, 0.0)) \
-        else math.sqrt(max(1.0 - c * c, 0.0)) / c
-    M = matrices[m]
-    cx = M[0, 0] * P[0] + M[0, 1] * P[1] + M[0, 2] * P[2] + M[0, 3]
-    cy = M[1, 0] * P[0] + M[1, 1] * P[1] + M[1, 2] * P[2] + M[1, 3]
-    cz = M[2, 0] * P[0] + M[2, 1] * P[1] + M[2, 2] * P[2] + M[2, 3]
-    w = M[3, 0] * P[0] + M[3, 1] * P[1] + M[3, 2] * P[2] + M[3, 3]
-    perspective = params[m, PERSPECTIVE] != 0.0
-    near, far = params[m, NEAR], params[m, FAR]
+    sine = math.sqrt(max(1.0 - c * c, 0.0))
+    slope = MAX_SLOPE if c * MAX_SLOPE <= sine else sine / c
+    cx = M[0] * P[0] + M[1] * P[1] + M[2] * P[2] + M[3]
+    cy = M[4] * P[0] + M[5] * P[1] + M[6] * P[2] + M[7]
+    cz = M[8] * P[0] + M[9] * P[1] + M[10] * P[2] + M[11]
+    w = M[12] * P[0] + M[13] * P[1] + M[14] * P[2] + M[15]
     if perspective:
-        if w <= near:
-            return 1.0
         dz_dd = near * far / ((far - near) * w * w)  # z_w = f/(f−n) − f n/((f−n) d)
-        texel = params[m, TEXEL] * w
+        texel = texel_size * w
     else:
         dz_dd = 1.0 / (far - near)  # z_w = (d − n)/(f − n)
-        texel = params[m, TEXEL]
-    size = depth.shape[1]
+        texel = texel_size
     xw = (cx / w + 1.0) * 0.5 * size
     yw = (cy / w + 1.0) * 0.5 * size
     zw = (cz / w + 1.0) * 0.5
+    bias = texel * (BIAS_CONSTANT + (2.0 if pcf else 1.0) * BIAS_SLOPE * slope) * dz_dd
+    if perspective and w <= near:
+        xw = -1.0
+    return xw, yw, zw, np.float32(zw - bias)
+
+
+@njit(cache=True, inline="always")
+def _map_test(depth, m, xw, yw, zw, z, pcf):
+    """Visibility of a point at window (xw, yw) of map m, depth zw, less the bias z (_in_map):
+    1 lit, 0 occluded, between with PCF. A point outside the map (beyond a spot's cone,
+    nearer than the near plane) counts as lit: nothing in the map lies between it and the
+    light."""
+    size = depth.shape[1]
     if not (0.0 <= xw < size and 0.0 <= yw < size) or zw >= 1.0:
         return 1.0
-    pcf = filter_code == PCF
-    bias = texel * (BIAS_CONSTANT + (2.0 if pcf else 1.0) * BIAS_SLOPE * slope) * dz_dd
-    z = np.float32(zw - bias)
     i, row = int(xw), size - 1 - int(yw)
     if not pcf:
         return 1.0 if z <= depth[m, row, i] else 0.0
@@ -239,12 +259,57 @@ def light_visibility(shadow, light_index, light, P, N):
     return lit / taps
 
 
-@njit(cache=True)
-def visibility_batch(shadow, lights, P, N, visibility):
-    """visibility float64 (n_lights, n): light_visibility of every light at each of the n
-    points P, with normals N, float64 (3, n) each."""
+# A light counts as clearly behind a surface where N·t < 0 and (N·t)² > BEHIND² t·t (t
+# towards the light, unnormalised): N·L is then below −BEHIND, far beyond the rounding of
+# the N·L that eq. (26) forms, which is <= 0 there too, so the light's terms are zero.
+BEHIND = 1e-6
+
+
+@njit(cache=True, error_model="numpy")  # (no zero-divisor test, which kept the loop scalar)
+def visibility_batch(shadow, lights, P, N, visibility, everywhere):
+    """visibility float64 (n_lights, n): how much of each light reaches each of the n
+    points P, with unit normals N, float64 (3, n) each, by its shadow maps: 1 lit, 0
+    occluded, between with PCF. P is lit by a light when its own window depth in the
+    light's map, less the bias, is at most the map's.
+
+    Three passes per light: each point's map (_map_of), the points in their maps run by
+    run of one map (_in_map: one vector loop per run, the divisions and square roots four
+    points at a time), the depth tests (_map_test). Unless ``everywhere`` (lx.explain,
+    which records it), a point whose light is clearly behind its surface gets 1.0 without
+    a look-up: that light's diffuse and specular terms are zero there, and the visibility
+    scales nothing but them."""
+    depth, matrices, params, maps_of, map_kind, filter_code = shadow
+    n = P.shape[1]
+    size = depth.shape[1]
+    pcf = filter_code == PCF
+    of = np.empty(n, np.int64)
+    xw, yw, zw = np.empty(n), np.empty(n), np.empty(n)
+    z = np.empty(n, np.float32)
     for k in range(lights.shape[0]):
         light = lights[k]
-        for j in range(P.shape[1]):
-            visibility[k, j] = light_visibility(shadow, k, light, (P[0, j], P[1, j], P[2, j]),
-                                                (N[0, j], N[1, j], N[2, j]))
+        orthographic = map_kind[k] == ORTHOGRAPHIC_MAP
+        Q = (light[LIGHT_POSITION], light[LIGHT_POSITION + 1], light[LIGHT_POSITION + 2])
+        toward = (-light[LIGHT_DIRECTION], -light[LIGHT_DIRECTION + 1],
+                  -light[LIGHT_DIRECTION + 2])
+        for j in range(n):
+            of[j] = _map_of(maps_of, map_kind, k, light, (P[0, j], P[1, j], P[2, j]),
+                            (N[0, j], N[1, j], N[2, j]), everywhere)
+        start = 0
+        while start < n:
+            m, end = of[start], start + 1
+            while end < n and of[end] == m:
+                end += 1
+            if m >= 0:  # the run's constants as scalars, so the loop is a vector loop
+                A = matrices[m]
+                M = (A[0, 0], A[0, 1], A[0, 2], A[0, 3], A[1, 0], A[1, 1], A[1, 2], A[1, 3],
+                     A[2, 0], A[2, 1], A[2, 2], A[2, 3], A[3, 0], A[3, 1], A[3, 2], A[3, 3])
+                perspective = params[m, PERSPECTIVE] != 0.0
+                near, far, texel = params[m, NEAR], params[m, FAR], params[m, TEXEL]
+                for j in range(start, end):
+                    xw[j], yw[j], zw[j], z[j] = _in_map(
+                        Q, toward, orthographic, M, perspective, near, far, texel, size, pcf,
+                        (P[0, j], P[1, j], P[2, j]), (N[0, j], N[1, j], N[2, j]))
+            start = end
+        for j in range(n):
+            visibility[k, j] = 1.0 if of[j] < 0 else _map_test(depth, of[j], xw[j], yw[j],
+                                                               zw[j], z[j], pcf)
