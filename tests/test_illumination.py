@@ -155,8 +155,8 @@ def test_outcodes_classify_like_a_per_face_plane_test():
 
 
 def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order():
-    from luxel.raster.rasterize import (RANGES, SKIP, TILE_HEIGHT as TH, TILE_WIDTH as TW,
-                                        bin_triangles, range_size)
+    from luxel.raster.binning import RANGES, bin_triangles, range_size
+    from luxel.raster.rasterize import SKIP, TILE_HEIGHT as TH, TILE_WIDTH as TW
     n, tiles_x, tiles_y = 20011, 3, 7  # not a multiple of the parallel ranges
     x0 = RNG.integers(0, tiles_x * TW, n)
     y0 = RNG.integers(0, tiles_y * TH, n)
@@ -182,8 +182,9 @@ def test_binning_lists_each_tile_its_overlapping_triangles_in_submission_order()
 
 
 def test_setup_lists_the_drawn_triangles_range_by_range():
-    from luxel.raster.rasterize import (AS_IS, RANGES, SKIP, SWAPPED, TILE_HEIGHT as TH,
-                                        TILE_WIDTH as TW, range_size, setup_triangles)
+    from luxel.raster.binning import RANGES, range_size, setup_triangles
+    from luxel.raster.rasterize import (AS_IS, SKIP, SWAPPED, TILE_HEIGHT as TH,
+                                        TILE_WIDTH as TW)
     n, width, height = 5003, TW + 300, 240  # two columns of tiles
     fixed = np.c_[RNG.integers(-20 * 256, (width + 20) * 256, 900),
                   RNG.integers(-20 * 256, (height + 20) * 256, 900)].astype(np.int32)

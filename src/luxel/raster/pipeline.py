@@ -21,8 +21,8 @@ from .._numba.schedule import interleaved, run_parts
 from .._numba.signatures import read_only
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
-from .rasterize import (RANGES, SUBPIXEL, TILE_HEIGHT, bin_triangles, rasterize_tiles,
-                        sample_offsets, setup_triangles, tile_shift)
+from .binning import RANGES, bin_triangles, setup_triangles
+from .rasterize import SUBPIXEL, TILE_HEIGHT, rasterize_tiles, sample_offsets, tile_shift
 from .edges import draw_edges
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
 from .shadows import shadow_maps

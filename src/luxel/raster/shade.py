@@ -27,13 +27,12 @@ from numba import njit
 from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
 from ..scene.camera import PACKED_EYE, PACKED_FORWARD, PACKED_ORTHOGRAPHIC
 from ..scene.scene import VERTEX_NORMAL, VERTEX_POSITION
-from ..shading.illumination import (LIGHT_TERMS, LT_ATTENUATION, LT_DIFFUSE, LT_SPECULAR,
-                                    MAT_TEXTURE, TERM_AMBIENT, TERM_DIFFUSE, TERM_EMISSION,
-                                    TERM_LIGHTS, TERM_SPECULAR, illuminate_batch, modulate,
-                                    wants_terms)
+from ..shading.illumination import MAT_TEXTURE, illuminate_batch, modulate, wants_terms
 from ..shading.vec import cross, normalize, sub
 from .interpolate import (barycentrics, face_adjugate, interpolate, perspective_barycentrics,
                           pixel_ndc, texture_at)
+from .explain_terms import (background_pattern, background_terms, carried_rows, store_terms,
+                            term_rows_for)
 from .shadows import visibility_batch
 
 FLAT = 0
@@ -92,83 +91,6 @@ def phong_inputs(frag_face, bary, faces, vertices, camera, P, N, V):
         v = view_vector(camera, p)
         for c in range(3):
             P[c, k], N[c, k], V[c, k] = p[c], n[c], v[c]
-
-
-# --- lx.explain: the terms of eq. (26) one by one, out of these same kernels -------------
-#
-# Every step below takes a ``terms`` argument: in a render one with no rows
-# (illumination.NO_TERMS, and (0, n) batches of it), which each step skips at run time, or
-# float64 (term_rows, n) rows (illumination.TERM_*, LT_*) that the step fills for its
-# points beside base and extra, unclamped; shade_fragments stores them per pixel. The
-# argument types are the same either way, so a render and lx.explain share one compiled
-# kernel per mode.
-
-
-@njit(cache=True)
-def _term_rows_for(terms, n):
-    """Scratch term rows for n points, float64 (rows, n), where terms (.., rows) is the
-    output they go to: (0, n) in a render."""
-    return np.empty((terms.shape[-1] if terms.ndim == 3 else terms.shape[0], n))
-
-
-@njit(cache=True)
-def _carried_rows(rows):
-    """The rows of a point's terms that the steps compute and Gouraud interpolates to its
-    fragments, int64: all but the sums over lights (_store_terms adds those up)."""
-    carried = np.empty(max(rows - (TERM_LIGHTS - TERM_DIFFUSE), 0), np.int64)
-    for i in range(carried.shape[0]):
-        carried[i] = i if i < TERM_DIFFUSE else i + TERM_LIGHTS - TERM_DIFFUSE
-    return carried
-
-
-@njit(cache=True)
-def _background_pattern(terms, n_lights):
-    """What a pixel that sees no surface holds, float32 (rows,): colour terms 0, each
-    light's scalar factors and visibility NaN (no rows in a render)."""
-    rows = terms.shape[2] if wants_terms(terms) else 0
-    pattern = np.zeros(rows, np.float32)
-    if rows:
-        for k in range(n_lights):
-            row = TERM_LIGHTS + LIGHT_TERMS * k
-            pattern[row + LT_ATTENUATION:row + LIGHT_TERMS] = np.nan
-        pattern[TERM_LIGHTS + LIGHT_TERMS * n_lights:] = np.nan
-    return pattern
-
-
-@njit(cache=True, inline="always")
-def _background_terms(terms, pattern, r, c):
-    """Pixel (r, c) sees no surface: its terms are the pattern (_background_pattern), one
-    element loop the compiler turns into vector stores (slices per pixel cost several
-    times as much: most of a 1920x1080 frame is background)."""
-    for t in range(pattern.shape[0]):
-        terms[r, c, t] = pattern[t]
-
-
-@njit(cache=True, inline="always")  # per pixel: no call, no reference counts
-def _store_terms(terms, block, k, r, c, texel, n_lights):
-    """Pixel (r, c)'s terms from row k of block (float64 (rows, n)), the texel
-    multiplying ka Ia and the diffuse terms as it multiplies base (modulate), and the
-    sums over lights of the diffuse and specular terms as stored."""
-    if not wants_terms(terms):
-        return
-    last = TERM_LIGHTS + LIGHT_TERMS * n_lights
-    for row in range(TERM_LIGHTS, last, LIGHT_TERMS):
-        for t in range(row + LT_ATTENUATION, row + LIGHT_TERMS):
-            terms[r, c, t] = block[t, k]
-    for t in range(last, terms.shape[2]):  # the lights' visibility (shadow maps)
-        terms[r, c, t] = block[t, k]
-    for ch in range(3):
-        t = texel[ch]
-        terms[r, c, TERM_AMBIENT + ch] = t * block[TERM_AMBIENT + ch, k]
-        terms[r, c, TERM_EMISSION + ch] = block[TERM_EMISSION + ch, k]
-        diffuse = specular = 0.0
-        for row in range(TERM_LIGHTS, last, LIGHT_TERMS):
-            d = t * block[row + LT_DIFFUSE + ch, k]
-            s = block[row + LT_SPECULAR + ch, k]
-            terms[r, c, row + LT_DIFFUSE + ch], terms[r, c, row + LT_SPECULAR + ch] = d, s
-            diffuse += d
-            specular += s
-        terms[r, c, TERM_DIFFUSE + ch], terms[r, c, TERM_SPECULAR + ch] = diffuse, specular
 
 
 @njit(cache=True)
@@ -240,7 +162,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], v[ch]
     parts = np.empty((runs, 6))
-    run_terms = _term_rows_for(terms, runs)
+    run_terms = term_rows_for(terms, runs)
     store_lit(P, N, V, run_material, materials, lights, ambient, specular_model, shadows, parts,
               run_terms)
     for k in range(n):
@@ -274,7 +196,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     dragon the writes alone were a fifth of the step.)
 
     terms: float64 (rows, n) (no rows: none): each term lit unclamped at the vertices and
-    interpolated as the colours are (_carried_rows) (so their sum differs from the colour where a vertex
+    interpolated as the colours are (carried_rows) (so their sum differs from the colour where a vertex
     colour was clamped, SPEC §4)."""
     n = frag_face.shape[0]
     slot = np.empty((3, n), np.int32)  # each corner's row in lit
@@ -305,7 +227,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
         for ch in range(3):
             P[ch, j], N[ch, j], V[ch, j] = p[ch], normal[ch], view[ch]
     lit = np.empty((m, 6))
-    lit_terms = _term_rows_for(terms, m)
+    lit_terms = term_rows_for(terms, m)
     store_lit(P, N, V, todo_material[:m], materials, lights, ambient, specular_model, shadows,
               lit, lit_terms)
     for k in range(n):
@@ -315,7 +237,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
             base[ch, k] = b0 * lit[i, ch] + b1 * lit[j, ch] + b2 * lit[l, ch]
             extra[ch, k] = b0 * lit[i, 3 + ch] + b1 * lit[j, 3 + ch] + b2 * lit[l, 3 + ch]
     if wants_terms(terms):
-        carried = _carried_rows(terms.shape[0])
+        carried = carried_rows(terms.shape[0])
         for k in range(n):
             i, j, l = slot[0, k], slot[1, k], slot[2, k]
             b0, b1, b2 = bary[0, k], bary[1, k], bary[2, k]
@@ -367,7 +289,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
 
     terms: illumination.NO_TERMS (a render), or float32 (H, W, term_rows(n_lights)) for
     lx.explain (one sample): every term apart, unclamped, from the same steps (see
-    _term_rows_for); 0 and NaN on pixels that see no surface.
+    term_rows_for); 0 and NaN on pixels that see no surface.
 
     band = (first, height): color and face hold image rows first ... first + H − 1 of a
     frame ``height`` rows tall (the whole frame: (0, H)); pixels keep the frame's NDC.
@@ -381,7 +303,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
     bg = _clamp01((background[0], background[1], background[2]))
     ndc_x, ndc_y = pixel_ndc(W, frame_height)
     ndc_y = ndc_y[first:first + H]
-    pattern = _background_pattern(terms, lights.shape[0])
+    pattern = background_pattern(terms, lights.shape[0])
     for b in range(first_block, end_block):
         top, bottom = blocks[b] * BLOCK_ROWS, min(H, (blocks[b] + 1) * BLOCK_ROWS)
         # 1. The fragments: pixel, face, material, perspective barycentrics. One pass over
@@ -411,7 +333,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
                         n += 1
                     else:
                         color[r, c, 0], color[r, c, 1], color[r, c, 2] = bg
-                        _background_terms(terms, pattern, r, c)
+                        background_terms(terms, pattern, r, c)
                     continue
                 first, empty = n, 0
                 for k in range(c * n_samples, (c + 1) * n_samples):
@@ -443,7 +365,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
-        block_terms = _term_rows_for(terms, n if mode != FLAT else 0)
+        block_terms = term_rows_for(terms, n if mode != FLAT else 0)
         term_column = np.empty(0, np.int32)  # flat: each fragment's column of block_terms
         if mode == PHONG:
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
@@ -476,7 +398,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
                     col = _clamp01(modulate(texel, lo, hi))
             if not many or slot[k] < 0:
                 color[r, c, 0], color[r, c, 1], color[r, c, 2] = col
-                _store_terms(terms, block_terms, term_column[k] if mode == FLAT else k, r, c,
+                store_terms(terms, block_terms, term_column[k] if mode == FLAT else k, r, c,
                              texel, lights.shape[0])
             else:
                 for ch in range(3):
