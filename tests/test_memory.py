@@ -105,9 +105,8 @@ def lit_scene():
 
 def test_frame_bytes_counts_sample_buffers_and_shadow_maps(monkeypatch):
     """The estimate grows by the multisampled buffers (a face per sample, a flag per pixel)
-    and by the shadow maps (4 bytes a texel of every map, kept while the frame is shaded;
-    drawn depth only, straight into the map, a map's draw adds only its vertex and triangle
-    tables and MAP_FIXED_BYTES), and what shadow maps add to a frame's allocations
+    and by the shadow maps (4 bytes a texel of every map, kept while the frame is shaded,
+    and a raster frame's 24 of the one being drawn), and what shadow maps add to a frame's allocations
     (NumPy's arrays, traced, from new memory as a first frame gets, once the kernels are
     compiled) is within what they add to the estimate."""
     import tracemalloc
@@ -121,10 +120,7 @@ def test_frame_bytes_counts_sample_buffers_and_shadow_maps(monkeypatch):
     assert render_module.frame_bytes(w, h, "raster", samples=4) - base >= w * h * (4 * 4 + 1)
     assert shadows.map_count(draw.lights) == 6
     maps = render_module.frame_bytes(w, h, "raster", maps=6, map_size=size) - base
-    assert maps == 6 * 4 * size * size + render_module.MAP_FIXED_BYTES
-    tables = render_module.frame_bytes(w, h, "raster", maps=6, map_size=size, vertices=10,
-                                       triangles=20)
-    assert tables - maps - base == 2 * (10 * 80 + 20 * 48)  # the frame's, and a map draw's
+    assert maps == (6 * 4 + 24) * size * size
 
     def peak(**options):
         pool = buffers.BufferPool(max_bytes=1 << 30)

@@ -51,11 +51,10 @@ PIXEL_BYTES = {"raster": 24, "raytrace": 20}
 #: (clip and window coordinates, outcodes, snapped coordinates; set-up boxes, bins).
 VERTEX_BYTES, TRIANGLE_BYTES = 80, 48
 #: Bytes per shadow-map texel: each map's depth float32, kept while the whole frame is
-#: shaded. A map is drawn depth only, straight into it (pipeline.depth_only: no face or
-#: coverage buffer), so drawing one allocates nothing per texel: only its own vertex and
-#: triangle tables (VERTEX_BYTES, TRIANGLE_BYTES, one map at a time), and MAP_FIXED_BYTES
-#: of the maps' matrices and parameters and their draws' small Python objects.
-MAP_TEXEL_BYTES, MAP_FIXED_BYTES = 4, 64 << 10
+#: shaded, and of the one map being drawn what a raster frame's pixel takes (the image's
+#: own rasterizer draws the maps one after another: its face, depth and coverage, and the
+#: rest of what a draw allocates, measured at 13 bytes a texel of a 700² map).
+MAP_TEXEL_BYTES, MAP_DRAW_BYTES = 4, PIXEL_BYTES["raster"]
 #: Memory a render needs besides its buffers (kernels' scratch, the PNG encoder's bands).
 OVERHEAD_BYTES = 64 << 20
 
@@ -85,13 +84,12 @@ def frame_bytes(width, height, renderer="raster", samples=1, vertices=0, triangl
     """An estimate of the peak memory a render of width x height allocates: its per-pixel
     buffers (pixel_bytes; of ``rows`` rows when it is rendered in bands of that many rows)
     plus the per-vertex and per-triangle tables, ``maps`` shadow maps of map_size x
-    map_size texels (the frame's, whatever its bands: shadows.map_count) with the tables
-    of the one being drawn (MAP_TEXEL_BYTES), and a fixed overhead."""
+    map_size texels (the frame's, whatever its bands: shadows.map_count) and a fixed
+    overhead."""
     rows = height if rows is None else min(rows, height)
-    tables = vertices * VERTEX_BYTES + triangles * TRIANGLE_BYTES
-    return (width * rows * pixel_bytes(renderer, samples) + tables + OVERHEAD_BYTES
-            + (maps * MAP_TEXEL_BYTES * map_size * map_size + tables + MAP_FIXED_BYTES)
-            * (maps > 0))
+    return (width * rows * pixel_bytes(renderer, samples) + vertices * VERTEX_BYTES
+            + triangles * TRIANGLE_BYTES + OVERHEAD_BYTES
+            + (maps * MAP_TEXEL_BYTES + MAP_DRAW_BYTES) * map_size * map_size * (maps > 0))
 
 
 def _read(path):
