@@ -18,8 +18,9 @@ INF = math.inf
 
 
 @njit
-def _wide_queries(wide, bvh, O, D, tmin, tmax):
-    """closest_hit_wide and any_hit_wide for each ray, one reused (dirty) stack pair."""
+def _queries(bvh, wide, O, D, tmin, tmax):
+    """(t, face, b1, b2, any hit) per ray: through the BVH4 `wide` with one reused (dirty)
+    stack pair, or when wide is None through the binary `bvh` (closest_hit_bvh, any_hit_bvh)."""
     R = O.shape[0]
     t = np.empty(R)
     f = np.empty(R, np.int32)
@@ -30,26 +31,17 @@ def _wide_queries(wide, bvh, O, D, tmin, tmax):
     stack_t = np.full(B.STACK_SIZE, -1.0)
     for r in range(R):
         o, d = _row(O, r), _row(D, r)
-        t[r], f[r], b1[r], b2[r] = B.closest_hit_wide(
-            wide.bounds, wide.child, wide.size, wide.split, bvh.lo, bvh.hi, bvh.first,
-            bvh.count, bvh.order, bvh.tri, o, d, tmin, tmax, stack, stack_t)
-        hit[r] = B.any_hit_wide(wide.bounds, wide.child, wide.size, bvh.tri, o, d, tmin, tmax,
-                                stack)
-    return t, f, b1, b2, hit
-
-
-@njit
-def _binary_queries(bvh, O, D, tmin, tmax):
-    R = O.shape[0]
-    t = np.empty(R)
-    f = np.empty(R, np.int32)
-    b1 = np.empty(R)
-    b2 = np.empty(R)
-    hit = np.empty(R, np.bool_)
-    for r in range(R):
-        o, d = _row(O, r), _row(D, r)
-        t[r], f[r], b1[r], b2[r] = B.closest_hit_bvh(bvh, o, d, tmin, tmax)
-        hit[r] = B.any_hit_bvh(bvh, o, d, tmin, tmax)
+        if wide is None:
+            t[r], f[r], b1[r], b2[r] = B.closest_hit_bvh(bvh, o, d, tmin, tmax)
+            hit[r] = B.any_hit_bvh(bvh, o, d, tmin, tmax)
+        else:
+            w = (wide.bounds, wide.child, wide.size, wide.split, bvh.lo, bvh.hi, bvh.first,
+                 bvh.count)
+            t[r], f[r], b1[r], b2[r] = B.closest_hit_wide(w[0], w[1], w[2], w[3], w[4], w[5],
+                                                          w[6], w[7], bvh.order, bvh.tri, o, d,
+                                                          tmin, tmax, stack, stack_t)
+            hit[r] = B.any_hit_wide(w[0], w[1], w[2], w[3], w[4], w[5], w[6], w[7], bvh.tri, o,
+                                    d, tmin, tmax, stack, stack_t)
     return t, f, b1, b2, hit
 
 
@@ -90,8 +82,8 @@ def assert_same_as_binary(P, Fc, o, d, tmin=0.0, tmax=INF, **build):
     the brute force's (so neither is right by accident)."""
     bvh = B.build_bvh(P, Fc, **build)
     wide = B.build_wide(bvh)
-    got = _wide_queries(wide, bvh, o, d, tmin, tmax)
-    ref = _binary_queries(bvh, o, d, tmin, tmax)
+    got = _queries(bvh, wide, o, d, tmin, tmax)
+    ref = _queries(bvh, None, o, d, tmin, tmax)
     for name, a, b in zip(("t", "face", "b1", "b2", "any"), got, ref):
         np.testing.assert_array_equal(a, b, err_msg=name)
     brute = _brute_t(np.ascontiguousarray(P, np.float64), np.asarray(Fc, np.int64), o, d,
@@ -172,7 +164,7 @@ def test_empty_and_single_triangle():
     wide = B.build_wide(empty)
     assert wide.node_count == 0
     o, d = np.zeros((2, 3)), np.ones((2, 3))
-    t, f, b1, b2, hit = _wide_queries(wide, empty, o, d, 0.0, INF)
+    t, f, b1, b2, hit = _queries(empty, wide, o, d, 0.0, INF)
     assert list(f) == [-1, -1] and np.all(t == INF) and not hit.any()
     P = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], float)
     one = B.build_bvh(P, [[0, 1, 2]])
@@ -180,7 +172,7 @@ def test_empty_and_single_triangle():
     check_wide(one, wide)
     o = np.array([[0.25, 0.5, 1.0], [0.25, 0.5, 1.0], [2.0, 2.0, 1.0]])
     d = np.array([[0, 0, -1.0], [0, 0, 1.0], [0, 0, -1.0]])
-    t, f, b1, b2, hit = _wide_queries(wide, one, o, d, 0.0, INF)
+    t, f, b1, b2, hit = _queries(one, wide, o, d, 0.0, INF)
     assert (t[0], f[0], b1[0], b2[0]) == (1.0, 0, 0.25, 0.5)
     assert list(f[1:]) == [-1, -1] and list(hit) == [True, False, False]
 
@@ -207,14 +199,9 @@ def test_ties_are_resolved_as_the_binary_traversal_does():
 
 def test_deep_chain_and_near_ties():
     """Planes at x = 2^-i (test_bvh's deep tree): many nodes deep, hits 2^-40 apart."""
-    F = 1000
-    x = 2.0 ** -np.arange(F)
-    P = np.zeros((F, 3, 3))
-    P[:, :, 0] = x[:, None]
-    P[:, 1, 1] = 1.0
-    P[:, 2, 2] = 1.0
-    P = P.reshape(-1, 3)
-    Fc = np.arange(3 * F, dtype=np.int32).reshape(F, 3)
+    corner = np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    P = (corner + (2.0 ** -np.arange(1000))[:, None, None] * [1.0, 0.0, 0.0]).reshape(-1, 3)
+    Fc = np.arange(len(P), dtype=np.int32).reshape(-1, 3)
     rng = np.random.default_rng(5)
     o = np.column_stack([rng.uniform(-0.1, 1.1, 400), rng.uniform(-0.2, 0.8, 400),
                          rng.uniform(-0.2, 0.8, 400)])

@@ -79,7 +79,7 @@ def _shadow_ray(P, L, tmin, end, geometry, materials, textures, scratch, see_thr
     many surfaces it crosses: each crossing at t moves the start of the search to t (the
     same surface gives the same t again, so it is not counted twice)."""
     if opaque_triangles and not see_through:
-        return _through_spheres(P, L, tmin, end, geometry, materials, scratch[0])
+        return _through_spheres(P, L, tmin, end, geometry, materials, scratch)
     light_left = (1.0, 1.0, 1.0)  # per channel
     near = tmin
     for _ in range(SHADOW_STEPS):
@@ -95,7 +95,7 @@ def _shadow_ray(P, L, tmin, end, geometry, materials, textures, scratch, see_thr
 
 
 @njit(cache=True, inline="always")
-def _through_spheres(P, L, tmin, end, geometry, materials, stack):
+def _through_spheres(P, L, tmin, end, geometry, materials, scratch):
     """`transmission`'s walk along P + t L, tmin < t < end, when every triangle is opaque
     and nothing is cut out: the same steps and the same answer, but a triangle anywhere
     before the next sphere or shape ends it — found by an any-hit BVH query, which stops at the
@@ -121,8 +121,8 @@ def _through_spheres(P, L, tmin, end, geometry, materials, stack):
             if t < ts:
                 ts, m = t, int(shapes[k, SHAPE_MATERIAL])
         bound = np.nextafter(ts, math.inf) if m >= 0 else end  # t < bound: t <= ts
-        if any_hit_wide(g.wide_bounds, g.wide_child, g.wide_size, g.tri, P, L, near, bound,
-                        stack):
+        if any_hit_wide(g.wide_bounds, g.wide_child, g.wide_size, g.wide_split, g.lo, g.hi,
+                        g.first, g.count, g.tri, P, L, near, bound, scratch[0], scratch[1]):
             return (0.0, 0.0, 0.0)
         if m < 0:
             return light_left

@@ -217,16 +217,17 @@ def _precedes(a, b, lo, hi, first, count, split, o, inv, tmin):
 
 
 @njit(cache=True, inline="always")  # per ray: no call, no argument copy
-def closest_hit_wide(bounds, child, size, split, lo, hi, first, count, order, tri, o, d,
-                     tmin, tmax, stack, stack_t):
-    """The nearest triangle hit with tmin < t < tmax through the BVH4 → (t, face, b1, b2),
-    exactly `closest_hit`'s answer (ties too). bounds, child, size, split: the `WideBVH`;
-    lo .. tri: the binary `BVH` it was built from; stack int32, stack_t float64
-    (STACK_SIZE,): scratch. Children are pushed farthest first, so the nearest is visited
-    next; an entry beyond the best hit so far is skipped when popped."""
+def _walk(bounds, child, size, split, lo, hi, first, count, tri, o, d, tmin, tmax, stack,
+          stack_t, first_found):
+    """The BVH4 traversal of both queries → (t, slot, b1, b2), slot -1 for no hit: the
+    nearest hit with tmin < t < tmax, or (first_found) the first one met. Children met are
+    pushed farthest first, so the nearest is visited next; an entry beyond the best hit
+    so far is skipped when popped."""
     if bounds.shape[0] == 0:
         return INF, -1, 0.0, 0.0
     inv = inverse_direction(d)
+    if not ray_box_interval(o, inv, _row(lo, 0), _row(hi, 0), tmin, tmax)[0]:
+        return INF, -1, 0.0, 0.0   # the root's box alone first: most primary rays miss it
     best_t = tmax
     best_s = -1
     best_b1 = 0.0
@@ -263,40 +264,31 @@ def closest_hit_wide(bounds, child, size, split, lo, hi, first, count, order, tr
                 if t > tmin and (t < best_t or (t == best_t and best_s >= 0 and _precedes(
                         s, best_s, lo, hi, first, count, split, o, inv, tmin))):
                     best_t, best_s, best_b1, best_b2 = t, s, b1, b2
+                    if first_found:
+                        return best_t, best_s, best_b1, best_b2
         if node < 0:
             break
     if best_s < 0:
         return INF, -1, 0.0, 0.0
-    return best_t, int(order[best_s]), best_b1, best_b2
+    return best_t, best_s, best_b1, best_b2
 
 
 @njit(cache=True, inline="always")
-def any_hit_wide(bounds, child, size, tri, o, d, tmin, tmax, stack):
+def closest_hit_wide(bounds, child, size, split, lo, hi, first, count, order, tri, o, d,
+                     tmin, tmax, stack, stack_t):
+    """The nearest triangle hit with tmin < t < tmax through the BVH4 → (t, face, b1, b2),
+    exactly `closest_hit`'s answer (ties too). bounds, child, size, split: the `WideBVH`;
+    lo .. tri: the binary `BVH` it was built from; stack int32, stack_t float64
+    (STACK_SIZE,): scratch."""
+    t, s, b1, b2 = _walk(bounds, child, size, split, lo, hi, first, count, tri, o, d, tmin,
+                         tmax, stack, stack_t, False)
+    return (t, int(order[s]), b1, b2) if s >= 0 else (INF, -1, 0.0, 0.0)
+
+
+@njit(cache=True, inline="always")
+def any_hit_wide(bounds, child, size, split, lo, hi, first, count, tri, o, d, tmin, tmax,
+                 stack, stack_t):
     """True when some triangle is hit with tmin < t < tmax, through the BVH4; stops at the
-    first found (`any_hit`'s answer). stack int32 (STACK_SIZE,): scratch."""
-    if bounds.shape[0] == 0:
-        return False
-    inv = inverse_direction(d)
-    node = 0
-    sp = 0
-    while True:
-        entry = _lane_entries(bounds, node, o, inv, tmin, tmax)
-        for k in range(WIDTH):
-            if entry[k] < INF:
-                stack[sp] = node * WIDTH + k
-                sp += 1
-        node = -1
-        while sp > 0:
-            sp -= 1
-            w, k = stack[sp] >> LANE_BITS, stack[sp] & (WIDTH - 1)
-            n = size[w, k]
-            if n == 0:
-                node = child[w, k]
-                break
-            for s in range(child[w, k], child[w, k] + n):
-                t = ray_triangle(o, d, _corner(tri, s, 0), _corner(tri, s, 1),
-                                 _corner(tri, s, 2))[0]
-                if t > tmin and t < tmax:
-                    return True
-        if node < 0:
-            return False
+    first found (`any_hit`'s answer). Arguments as `closest_hit_wide` (no order)."""
+    return _walk(bounds, child, size, split, lo, hi, first, count, tri, o, d, tmin, tmax,
+                 stack, stack_t, True)[1] >= 0
