@@ -1,4 +1,5 @@
-"""A bounding volume hierarchy over a triangle mesh: binned-SAH build, closest and any hit.
+"""A bounding volume hierarchy over a triangle mesh: binned-SAH build, closest and any hit,
+and the 4-wide BVH the ray tracer traverses.
 
 Signatures (every function is ``@njit(cache=True)`` unless marked Python; all run as
 plain Python under ``NUMBA_DISABLE_JIT=1``)::
@@ -15,8 +16,14 @@ plain Python under ``NUMBA_DISABLE_JIT=1``)::
     closest_hit_bvh(bvh, o, d, tmin, tmax) -> (t, face, b1, b2)       # the same, given a BVH
     any_hit_bvh(bvh, o, d, tmin, tmax) -> bool
 
+    build_wide(bvh) -> WideBVH                                              # Python
+    closest_hit_wide(bounds, child, size, split, lo, hi, first, count, order, tri,
+                     o, d, tmin, tmax, stack, stack_t) -> (t, face, b1, b2)
+    any_hit_wide(bounds, child, size, split, lo, hi, first, count, tri,
+                 o, d, tmin, tmax, stack, stack_t) -> bool
+
 ``BVH`` is a NamedTuple whose fields are exactly those first six arguments, in that
-order: from Python ``closest_hit(*bvh, o, d, tmin, tmax)`` works; in jitted code
+order (``WideBVH``'s are bounds, child, size, split): from Python ``closest_hit(*bvh, o, d, tmin, tmax)`` works; in jitted code
 (where Numba cannot star-unpack before further arguments) pass the fields
 (``bvh.lo, bvh.hi, ...``) or the BVH itself to ``closest_hit_bvh`` / ``any_hit_bvh``.
 
@@ -53,7 +60,31 @@ Layout (N nodes, F triangles; node 0 is the root):
 
 F = 0 gives N = 0 (every array empty) and every query misses. The tree is at most
 `MAX_DEPTH` levels below the root, so traversal never needs more than `STACK_SIZE`
-stack entries.
+stack entries (3 MAX_DEPTH + 4: the BVH4's traversal pops one entry per node and pushes
+at most four).
+
+The BVH4 (wide.py). ``build_wide`` collapses the binary tree: wide node 0 opens the root,
+and each wide node opens its binary node's children, the one with the largest box
+surface first, until it has ``WIDTH`` (4) children or only leaves; every interior child
+becomes a wide node in turn (breadth first, so siblings are adjacent). M wide nodes:
+
+- ``bounds`` float32 (M, 6, 4): ``bounds[m, :, k]`` is child k's box, lo x, y, z then
+  hi x, y, z, each float32 rounded outwards from the binary node's float64 box (so it
+  contains its triangles); a lane past the node's children is +inf everywhere (no ray
+  meets it);
+- ``child`` int32 (M, 4): an interior child's wide node, or a leaf's first BVH slot;
+- ``size``  int32 (M, 4): 0 for an interior child (or an empty lane), a leaf's triangle
+  count;
+- ``split`` int32 (N,): for each binary interior node, the first BVH slot of its right
+  child (ties, below).
+
+Leaves and slots are the binary tree's, and the triangles are read from ``BVH.tri``, so
+the BVH4 queries take the binary arrays too. ``closest_hit_wide`` and ``any_hit_wide``
+answer exactly what ``closest_hit_stack`` and ``any_hit_stack`` answer, ties included:
+the four child boxes of a node are slab-tested at once (vector code, `wide._lane_entries`),
+the children met are pushed farthest first, and when two triangles are hit at the same
+t the one the binary traversal reaches first is kept (`wide._precedes`). Both test the
+root's box (``lo[0], hi[0]``) first; stack and stack_t are scratch (STACK_SIZE,).
 
 Build: binned SAH (`BINS` bins along the longest axis of the node's triangle-box
 centroids; cost C_TRAV + (A_L N_L + A_R N_R) / A against N for a leaf, in units of

@@ -1,5 +1,5 @@
 """The 4-wide BVH (BVH4): the binary tree collapsed to nodes of up to four children, whose
-boxes one straight loop slab-tests together (see the package docstring)."""
+boxes are slab-tested together in vector instructions (see the package docstring)."""
 
 import math
 from typing import NamedTuple
