@@ -44,6 +44,12 @@ def _threads():
     return _pool[1]
 
 
+def thread_count(n, threads=None):
+    """How many threads share n items: ``threads`` (default Numba's thread count,
+    numba.set_num_threads), at most NUMBA_NUM_THREADS and n, at least 1."""
+    return max(1, min(n, threads or numba.get_num_threads(), numba.config.NUMBA_NUM_THREADS))
+
+
 def run_parts(kernel, n, *args, threads=None):
     """``kernel(first, end, *args)`` for T contiguous parts of range(n), at once on T
     threads (the caller's and T − 1 of the pool's), split as ``prange`` and `interleaved`
@@ -55,7 +61,7 @@ def run_parts(kernel, n, *args, threads=None):
     It is first called with an empty part (0, 0) on the calling thread, which compiles (or
     loads) it there if it must be: in the main thread, a signal waits for that
     (luxel.stopping), and a pool thread never compiles."""
-    T = max(1, min(n, threads or numba.get_num_threads(), numba.config.NUMBA_NUM_THREADS))
+    T = thread_count(n, threads)
     if T == 1:
         kernel(0, n, *args)
         return

@@ -11,13 +11,12 @@ barycentrics in its face) and never see a triangle's screen position.
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 from numba import njit
 
 from .. import transforms as T
 from .._numba.buffers import frame_buffers
-from .._numba.schedule import interleaved, run_parts
+from .._numba.schedule import interleaved, run_parts, thread_count
 from .._numba.signatures import read_only
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
@@ -188,7 +187,7 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
                        frame_buffers.empty((rows, width), np.bool_))
     texels, table, n_levels, has_alpha = textures
     cutouts = texels if has_alpha.any() else None  # None: the alpha test is compiled out
-    threads = max(1, min(numba.get_num_threads(), len(start) - 1))
+    threads = thread_count(len(start) - 1)
     run_parts(rasterize_tiles, threads, threads, triangles, fixed, window, order, box, start,
               items, tiles_x, shift, width, bottom, top, n_faces, source, face, depth, coverage,
               multisample, tri_material, materials, uv, cutouts, table, n_levels, has_alpha,

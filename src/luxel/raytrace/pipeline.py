@@ -7,10 +7,9 @@
 import math
 import weakref
 
-import numba
 import numpy as np
 
-from .._numba.schedule import run_parts
+from .._numba.schedule import run_parts, thread_count
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
 from .bvh import build_bvh, build_wide
@@ -175,7 +174,7 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     rays = camera_rays(camera, width, height)
     bands = np.linspace(first, end, min(BANDS, end - first) + 1).astype(int)
     for k in range(len(bands) - 1):
-        tasks = max(1, min(numba.get_num_threads(), bands[k + 1] - bands[k]))
+        tasks = thread_count(int(bands[k + 1] - bands[k]))
         run_parts(render_rows, tasks, tasks, int(bands[k]), int(bands[k + 1]), width, height,
                   int(samples), rays, view_projection, geometry, draw.materials, draw.lights,
                   draw.ambient, background, (texels, table, n_levels, has_alpha), options,
