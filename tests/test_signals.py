@@ -89,12 +89,30 @@ def test_a_signal_during_the_png_write_removes_the_temporary(folder, signum, sta
     assert len(err.strip().splitlines()) == 1
 
 
-def handles_sigterm(pid):
-    """Whether the process has its own SIGTERM handler yet (Linux: SigCgt in /proc)."""
+def handles_sigterm(pid, signum=signal.SIGTERM):
+    """Whether the process has its own handler for signum yet (Linux: SigCgt in /proc)."""
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():
         if line.startswith("SigCgt:"):
-            return bool(int(line.split()[1], 16) >> (signal.SIGTERM - 1) & 1)
+            return bool(int(line.split()[1], 16) >> (signum - 1) & 1)
     return False
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux's /proc")
+def test_sigint_while_the_program_imports_exits_130_without_a_traceback(folder):
+    """Ctrl-C in the first second, while ``luxel`` still imports numpy and Numba (before its
+    command installs luxel.stopping's handlers), ends it as a later one does: 130, one
+    line, no traceback (it used to print numpy's import stack and exit -2)."""
+    proc = luxel(folder, "-o", "early.png")
+    end = time.monotonic() + 300
+    while "numpy" not in Path(f"/proc/{proc.pid}/maps").read_text():  # luxel is importing
+        assert proc.poll() is None and time.monotonic() < end
+        time.sleep(0.002)
+    assert not handles_sigterm(proc.pid), "the command started before the signal was sent"
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "Traceback" not in err and err.strip() == "luxel: interrupted" and out == ""
+    assert not (folder / "early.png").exists() and temporaries(folder) == []
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="needs Linux's /proc")

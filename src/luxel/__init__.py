@@ -12,8 +12,30 @@ illumination model (§3), flat / Gouraud / Phong shading (§4).
 """
 
 import gc as _gc
+import os as _os
+import signal as _signal
+import sys as _sys
 
-from ._numba.jitcache import invalidate_stale_kernels
+
+def _stop_while_importing(signum, frame):
+    """SIGINT while the ``luxel`` program imports numpy, Numba and its kernels: nothing is
+    made yet, so exit 130 at once, as a stop later does, without the traceback of a
+    KeyboardInterrupt raised somewhere in numpy's import."""
+    _os.write(2, b"luxel: interrupted\n")
+    _os._exit(128 + signum)
+
+
+_stop_while_importing.replaces = _signal.default_int_handler  # for luxel.stopping.install
+
+# Only for the luxel program (its script, or ``python -m luxel``, which imports this package
+# while sys.argv[0] is still "-m"), and only over Python's own handler, until
+# luxel.stopping's handlers take over as its command starts.
+_program = _sys.argv[:1] == ["-m"] or _os.path.basename(_sys.argv[0] if _sys.argv else "") == "luxel"
+_quiet = _program and _signal.getsignal(_signal.SIGINT) is _signal.default_int_handler
+if _quiet:
+    _signal.signal(_signal.SIGINT, _stop_while_importing)
+
+from ._numba.jitcache import invalidate_stale_kernels  # noqa: E402
 
 invalidate_stale_kernels()  # before any kernel runs: Numba loads cached code lazily
 
@@ -40,7 +62,7 @@ try:
 finally:
     if _collecting:
         _gc.enable()
-    del _collecting
+    del _collecting, _program, _quiet
 
 __version__ = "0.1.0"
 

@@ -72,6 +72,8 @@ def install():
     _watch_numba()  # first: a stop raised from here on must find the caller's try
     for signum in STOPPING:
         handler = signal.getsignal(signum)
+        # (the luxel program's handler while it imports stands for Python's: luxel/__init__)
+        handler = getattr(handler, "replaces", handler)
         if handler in (signal.SIG_DFL, signal.default_int_handler, None):
             _installed.setdefault(signum, handler)
             signal.signal(signum, _on_signal)
