@@ -21,7 +21,7 @@ from .._numba.signatures import read_only
 from ..shading.illumination import NO_TERMS, SPECULAR_BLINN, SPECULAR_PHONG
 from . import clip as clipping
 from .binning import RANGES, bin_triangles, setup_triangles
-from .rasterize import SUBPIXEL, TILE_HEIGHT, rasterize_tiles, sample_offsets, tile_shift
+from .rasterize import SUBPIXEL, TILE_HEIGHT, rasterize_tiles, sample_tuple, tile_shift
 from .edges import draw_edges
 from .shade import BLOCK_ROWS, GOURAUD, SHADERS, WIREFRAME
 from .shadows import shadow_maps
@@ -164,7 +164,7 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     whole frame: a shadow map; the Fragments' face and coverage are then None)."""
     first, end = (0, height) if rows is None else rows
     bottom, top = height - end, height - first  # the band in pixel rows, y up
-    offsets = sample_offsets(samples)
+    offsets = sample_tuple(samples)
     n = len(triangles)
     order, box = frame_buffers.empty(n, np.int8), frame_buffers.empty((n, 4), np.int32)
     drawn, n_drawn = frame_buffers.empty(n, np.int32), np.empty(RANGES, np.int64)
@@ -172,8 +172,9 @@ def rasterize(window, fixed, triangles, skip, n_faces, source, width, height, cu
     tiles_x = (width + (1 << shift) - 1) >> shift
     tiles_y = (end - first + TILE_HEIGHT - 1) // TILE_HEIGHT
     tile_count = np.zeros((RANGES, tiles_x * tiles_y), np.int64)
+    reach = max(abs(c) for point in offsets for c in point)
     setup_triangles(fixed, triangles, skip, width, height, cull_backfaces, order, box, drawn,
-                    n_drawn, tiles_x, tile_count, int(np.abs(offsets).max()), bottom, top, shift)
+                    n_drawn, tiles_x, tile_count, reach, bottom, top, shift)
     start, items = bin_triangles(drawn, n_drawn, tile_count, box, tiles_x, bottom, top, shift)
     rows = end - first
     face = coverage = None

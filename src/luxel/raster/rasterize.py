@@ -74,6 +74,13 @@ def sample_offsets(samples):
     return np.array(STANDARD_SAMPLES[samples], np.int64) * (SUBPIXEL // 16)
 
 
+def sample_tuple(samples):
+    """sample_offsets as a tuple of N (x, y) pairs, what rasterize_tiles takes: its length
+    is part of the kernel's type, so each sample count compiles a kernel of its own whose
+    per-sample loops have a constant trip count and unroll (docs/performance.md)."""
+    return tuple((int(x), int(y)) for x, y in sample_offsets(samples))
+
+
 def tile_shift(samples):
     """log2 of the tile width in pixels for ``samples`` per pixel: TILE_WIDTH samples."""
     return TILE_SHIFT - (samples.bit_length() - 1)
@@ -128,21 +135,20 @@ def _cut_out(cutout, i0, i1, i2, l0, l1, l2, q0, q1, q2, a0, a1, b0, b1):
 @njit(cache=True, inline="always")  # called per triangle: no call overhead
 def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top, left,
                         face_id, depth, coverage, material, uv, texels, table, n_levels,
-                        alpha_test, offsets, at_sample, full, sample_x, sample_y):
+                        alpha_test, offsets, at_sample, full):
     """Draw one triangle (corners ``tri``, of scene face ``face``) into the pixels
     [bx0, bx1] x [by0, by1] (y up); with ``alpha_test``, fragments whose texel alpha is
     below 0.5 are discarded. The buffers' row 0 is window row ``top`` and their column 0
     window column ``left`` (the image's buffers: top = the band's top pixel row, H − 1 for
     the whole frame, left = 0; a tile's own: its top row and first column).
 
-    offsets int64 (N, 2): the N sample points' offsets from the pixel centre (1/SUBPIXEL
-    pixel, sample_offsets); face_id and depth hold N columns a pixel, sample k of pixel i
-    at column i·N + k. Coverage and depth are tested per sample, on the same snapped edges
+    offsets: the N sample points' offsets from the pixel centre (1/SUBPIXEL pixel,
+    sample_tuple), N a constant of the compiled kernel; face_id and depth hold N columns a
+    pixel, sample k of pixel i at column i·N + k. Coverage and depth are tested per sample, on the same snapped edges
     with the same fill rule; the alpha test, like GL's fragment shader, once per pixel at
     its centre; coverage[row, i] counts the triangles that cover any sample. Scratch:
     at_sample int64 (3, N), each edge's value at each sample relative to the centre;
-    full int64 (3,), the least edge values at the centre for which every sample is inside;
-    sample_x, sample_y float64 (N,), the offsets in pixels."""
+    full int64 (3,), the least edge values at the centre for which every sample is inside."""
     i0 = tri[0]
     i1 = tri[2] if flip else tri[1]
     i2 = tri[1] if flip else tri[2]
@@ -185,12 +191,12 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
     zc = z2 + c0 * (z0 - z2) + c1 * (z1 - z2)
     q0, q1, q2 = window[i0, 3], window[i1, 3], window[i2, 3]  # 1/w
 
-    n_samples = offsets.shape[0]
+    n_samples = len(offsets)  # a constant of the compiled kernel
     every = (1 << n_samples) - 1
     if n_samples > 1:
         full[0], full[1], full[2] = 0, 0, 0
         for k in range(n_samples):  # E at a sample = E at the centre + these (E is affine)
-            ox, oy = offsets[k, 0], offsets[k, 1]
+            ox, oy = offsets[k]
             at_sample[0, k] = -(Y2 - Y1) * ox + (X2 - X1) * oy
             at_sample[1, k] = -(Y0 - Y2) * ox + (X0 - X2) * oy
             at_sample[2, k] = -(Y1 - Y0) * ox + (X1 - X0) * oy
@@ -241,8 +247,8 @@ def _rasterize_triangle(tri, flip, face, fixed, window, bx0, by0, bx1, by1, top,
                     first = column * n_samples
                     for k in range(n_samples):
                         if covered >> k & 1:
-                            z = np.float32(zx * (xc + sample_x[k]) + zy * (yc + sample_y[k])
-                                           + zc)
+                            z = np.float32(zx * (xc + offsets[k][0] / SUBPIXEL)
+                                           + zy * (yc + offsets[k][1] / SUBPIXEL) + zc)
                             if z < depth[row, first + k]:
                                 depth[row, first + k] = z
                                 if face_id is not None:
@@ -273,7 +279,8 @@ def rasterize_tiles(first, end, threads, tris, fixed, window, order, box, start,
     coverage buffer to clear and write.
     A triangle whose material (tri_material (T,) into materials) has a texture with alpha
     (texture_alpha (n_textures,) bool) is alpha-tested, with the per-vertex uv (N, 2) and
-    the packed textures. offsets int64 (N, 2): the sample points (sample_offsets).
+    the packed textures. offsets: the N sample points (sample_tuple), N a constant of the
+    compiled kernel (one kernel per sample count).
 
     multisample: None for one sample (pruned as Numba compiles), else (sample_face int32
     (H, W·N), mixed bool (H, W)) for N > 1: each thread draws its tiles into buffers of
@@ -286,13 +293,9 @@ def rasterize_tiles(first, end, threads, tris, fixed, window, order, box, start,
     The image's buffers hold the band of pixel rows [bottom, top) (y up; the whole frame:
     0 and its height), tiles counted from its bottom (setup_triangles).
     """
-    n_samples = offsets.shape[0]
+    n_samples = len(offsets)
     tile_w = 1 << shift
     n_tiles = start.shape[0] - 1
-    sample_x = np.empty(n_samples)
-    sample_y = np.empty(n_samples)
-    for k in range(n_samples):
-        sample_x[k], sample_y[k] = offsets[k, 0] / SUBPIXEL, offsets[k, 1] / SUBPIXEL
     for thread in range(first, end):   # (run_parts: threads first ... end − 1 of threads)
         at_sample = np.empty((3, n_samples), np.int64)
         full = np.zeros(3, np.int64)
@@ -354,23 +357,21 @@ def rasterize_tiles(first, end, threads, tris, fixed, window, order, box, start,
                                     max(box[t, 0], tx0), max(box[t, 1], ty0),
                                     min(box[t, 2], tx1), min(box[t, 3], ty1), row0, left,
                                     tile_face, tile_depth, tile_coverage, material, uv, texels,
-                                    table, n_levels, alpha_test, offsets, at_sample, full,
-                                    sample_x, sample_y)
+                                    table, n_levels, alpha_test, offsets, at_sample, full)
             if multisample is not None:
                 _write_tile(tile_face, tile_depth, tile_coverage, tx0, ty0, tx1, ty1, bx0, by1,
-                            top, face_id, depth, coverage, multisample)
+                            top, face_id, depth, coverage, multisample, n_samples)
 
 
 @njit(cache=True, inline="always")
 def _write_tile(tile_face, tile_depth, tile_coverage, tx0, ty0, tx1, ty1, bx0, by1, top,
-                face_id, depth, coverage, multisample):
+                face_id, depth, coverage, multisample, n_samples):
     """A multisampled tile [tx0, tx1] x [ty0, ty1] (window pixels, y up) into the image's
     buffers (whose row 0 is window row top − 1), from its own (row 0 = window row by1, column 0 = window column bx0; nothing
     drawn outside them): per pixel its coverage, its nearest sample's face and depth (the
     first such sample on a tie), whether its samples saw different faces (mixed), and
-    there its samples' faces."""
+    there its samples' faces. n_samples: N, a constant of the compiled kernel."""
     sample_face, mixed = multisample
-    n_samples = sample_face.shape[1] // face_id.shape[1]
     rows, columns = tile_coverage.shape
     for j in range(ty0, ty1 + 1):
         row = top - 1 - j
