@@ -20,6 +20,8 @@ Cases (a peer that is not installed is reported at the start and its side skippe
   startup   `luxel render` of a small scene in a fresh process (warm and cold Numba cache)
             vs POV-Ray's whole process on the same scene.
   memory    peak RSS of a fresh process rendering the dragon at 1920x1080 (Phong).
+  compile   each renderer's first render in a fresh process on a fresh Numba cache: what
+            each kernel costs to compile, in CPU seconds (benchmarks/compile.py).
 
 Timing: every side is warmed up first, then the sides alternate (A B C, B C A, C A B, ...:
 each turn starts one side later) for N repetitions (7, or 3 with --quick; 3x as many for
@@ -51,7 +53,7 @@ from .raster import COVERAGES, DATA, WHERE, camera_for, framed_camera, lit, scen
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-CASES = ("raster", "framed", "raytrace", "primary", "startup", "memory")
+CASES = ("raster", "framed", "raytrace", "primary", "startup", "memory", "compile")
 QUICK_CASES = ("raster", "raytrace", "startup")
 THREADS = 2
 RASTER_REPEATS = 3  # the raster case takes 3x the repetitions: its frames are milliseconds
@@ -545,6 +547,14 @@ def case_memory(report, peers, quick, repeats, images):
 
 
 # ---------------------------------------------------------------- the machine and the report
+
+# ---------------------------------------------------------------- case 6: compile
+
+def case_compile(report, peers, quick, repeats, images):
+    from . import compile as compiles
+    for renderer in compiles.FIRST_RUNS:
+        report.line(compiles.summary(renderer, compiles.first_run(renderer), 8))
+
 
 def machine(peers):
     from importlib.metadata import PackageNotFoundError, version
