@@ -3,6 +3,9 @@
 - shadow rays when every triangle is opaque and no texel is cut out
   (``trace._through_spheres``): the same transmission as the general walk of nearest
   hits (``trace.transmission`` with the shortcut off), bit for bit;
+- pixels outside ``pipeline.seen_window`` (rays that meet nothing, not traced): the
+  same pixels as when every pixel is traced, bit for bit, and no pixel outside it sees
+  anything in the full trace;
 - ``borrow.borrow``: views that read the same data and leave the owners' reference
   counts as they were.
 """
@@ -94,6 +97,50 @@ def test_opaque_triangle_shortcut_renders_as_the_general_walk():
     assert scene.flatten().textures[-1].has_alpha
     other = lx.render(scene, cam, 64, 48, renderer="raytrace")
     np.testing.assert_array_equal(plain.color, other.color)
+
+
+def _window_scene(primitive):
+    """A small model in one corner of the view: the seen window is a small part of it."""
+    scene = lx.Scene(background=(0.2, 0.3, 0.4))
+    shape = {"mesh": lx.primitives.torus(), "sphere": lx.primitives.sphere(),
+             "box": lx.primitives.cube()}[primitive]
+    scene.add(shape, lx.Material(diffuse=(0.8, 0.5, 0.2), reflectivity=0.3),
+              transform=_translate(1.4, 0.6, 0.0) @ np.diag([0.6, 0.6, 0.6, 1.0]))
+    scene.add_light(lx.PointLight(position=(2, 4, 5), intensity=(20, 20, 20)))
+    return scene
+
+
+WINDOW_CAMERAS = {
+    "perspective": lx.Camera(eye=(0, 0, 5), target=(0, 0, 0), fovy=math.radians(50)),
+    "orthographic": lx.OrthographicCamera(eye=(0, 0, 5), target=(0, 0, 0), height=5.0),
+    "beside": lx.Camera(eye=(1.4, 0.6, 0.9), target=(3, 2, -4), fovy=math.radians(70)),
+    "behind": lx.Camera(eye=(1.4, 0.6, 3), target=(1.4, 0.6, 9)),
+}
+
+
+@pytest.mark.parametrize("primitive", ["mesh", "sphere", "box"])
+@pytest.mark.parametrize("view", list(WINDOW_CAMERAS))
+@pytest.mark.parametrize("samples", [1, 4])
+def test_pixels_outside_the_seen_window_are_those_of_a_full_trace(primitive, view, samples,
+                                                                  monkeypatch):
+    scene, camera = _window_scene(primitive), WINDOW_CAMERAS[view]
+    W, H = 48, 36
+    draw = scene.flatten()
+    window = pipeline.seen_window(pipeline.cached_geometry(draw, True)[0], camera, W, H)
+    windowed = lx.render(scene, camera, W, H, renderer="raytrace", samples=samples)
+    monkeypatch.setattr(pipeline, "seen_window", lambda geometry, camera, w, h: (0, w, 0, h))
+    full = lx.render(scene, camera, W, H, renderer="raytrace", samples=samples)
+    for a, b in ((windowed.color, full.color), (windowed.depth, full.depth),
+                 (windowed.face_id, full.face_id)):
+        np.testing.assert_array_equal(a, b)
+    i0, i1, j0, j1 = window
+    inside = np.zeros((H, W), bool)
+    inside[H - j1:H - j0, i0:i1] = True  # window y from the bottom; rows from the top
+    assert not (full.face_id[~inside] != -1).any()
+    if view in ("perspective", "orthographic"):  # the model is seen, in a part of the view
+        assert 0 < inside.mean() < 0.5 and (full.face_id[inside] != -1).any()
+    if view == "behind":   # the model is behind the eye: nothing is traced
+        assert window == (0, 0, 0, 0)
 
 
 @njit

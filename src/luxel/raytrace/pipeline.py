@@ -13,8 +13,8 @@ from .._numba.schedule import run_parts, thread_count
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
 from .bvh import build_bvh, build_wide
-from .records import Geometry, TraceOptions
-from .shapes import SHAPE_SIZE, pack_box, pack_plane
+from .records import CAMERA_HALF, Geometry, TraceOptions
+from .shapes import BOX, BOX_TO_WORLD, SHAPE_SIZE, SHAPE_TYPE, pack_box, pack_plane
 from .trace import render_rows
 
 BANDS = 32  # row bands traced one after another, so a progress callback can report
@@ -145,6 +145,54 @@ def camera_rays(camera, width, height):
                            half, [camera.near, camera.far]])  # at records.CAMERA_* offsets
 
 
+def _corners(lo, hi):
+    """The 8 corners (8, 3) of the box [lo, hi]."""
+    pick = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], bool)
+    return np.where(pick, hi, lo)
+
+
+def seen_window(geometry, camera, width, height):
+    """(i0, i1, j0, j1): the pixels [i0, i1) x [j0, j1) (j: window y from the bottom, as
+    trace.primary_ray takes it) whose rays can meet anything at all; every other pixel's
+    rays meet nothing and see only the background, so they are not traced. It is the
+    screen rectangle around the projected corners of boxes that hold everything a ray can
+    hit (the BVH's root box, each sphere's and each analytic box's), two pixels wider on
+    each side (a ray through a pixel may be jittered up to a pixel off its centre; the
+    projection's own rounding is ~1e-16 of a pixel). A perspective camera sees a box in
+    front of the eye inside the projection of its corners (it is convex); a box reaching
+    behind the eye, or an infinite plane, gives the whole image."""
+    whole = (0, width, 0, height)
+    boxes = [_corners(geometry.lo[0], geometry.hi[0])] if geometry.lo.shape[0] else []
+    for c, r in zip(geometry.centres, geometry.radii):
+        boxes.append(_corners(c - r, c + r))
+    for row in geometry.shapes:
+        if row[SHAPE_TYPE] != BOX:
+            return whole  # an infinite plane: seen everywhere
+        M = row[BOX_TO_WORLD:BOX_TO_WORLD + 12].reshape(3, 4)
+        boxes.append(_corners(-np.ones(3), np.ones(3)) @ M[:, :3].T + M[:, 3])
+    if not boxes:
+        return (0, 0, 0, 0)
+    V = camera.view_matrix()
+    v = np.concatenate(boxes) - camera.eye
+    ex, ey, ahead = v @ V[0, :3], v @ V[1, :3], -(v @ V[2, :3])
+    if not camera.orthographic:
+        if not (ahead > 0.0).any():
+            return (0, 0, 0, 0)  # all behind the eye, where no ray goes (t > near > 0)
+        if not (ahead > 0.0).all():
+            return whole
+        ex, ey = ex / ahead, ey / ahead
+    half = camera_rays(camera, width, height)[CAMERA_HALF:CAMERA_HALF + 2]
+    with np.errstate(all="ignore"):
+        sx = (ex / half[0] + 1.0) * (0.5 * width)   # primary_ray's map, inverted
+        sy = (ey / half[1] + 1.0) * (0.5 * height)
+    if not (np.isfinite(sx).all() and np.isfinite(sy).all()):
+        return whole
+    return (int(np.clip(math.floor(sx.min()) - 2, 0, width)),
+            int(np.clip(math.ceil(sx.max()) + 2, 0, width)),
+            int(np.clip(math.floor(sy.min()) - 2, 0, height)),
+            int(np.clip(math.ceil(sy.max()) + 2, 0, height)))
+
+
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
                     samples=1, shadows=True, fresnel=False, analytic=True, progress=None,
                     terms=None, rows=None):
@@ -172,13 +220,16 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     face_id = np.full((end - first, width), -1, np.int32)
     view_projection = camera.projection_matrix(width / height) @ camera.view_matrix()
     rays = camera_rays(camera, width, height)
+    # lx.explain's terms are written by every ray, so it traces every pixel
+    window = seen_window(geometry, camera, width, height) if terms is None else \
+        (0, width, 0, height)
     bands = np.linspace(first, end, min(BANDS, end - first) + 1).astype(int)
     for k in range(len(bands) - 1):
         tasks = thread_count(int(bands[k + 1] - bands[k]))
         run_parts(render_rows, tasks, tasks, int(bands[k]), int(bands[k + 1]), width, height,
-                  int(samples), rays, view_projection, geometry, draw.materials, draw.lights,
-                  draw.ambient, background, (texels, table, n_levels, has_alpha), options,
-                  color, depth, face_id, NO_TERMS if terms is None else terms, first)
+                  int(samples), rays, window, view_projection, geometry, draw.materials,
+                  draw.lights, draw.ambient, background, (texels, table, n_levels, has_alpha),
+                  options, color, depth, face_id, NO_TERMS if terms is None else terms, first)
         if progress is not None:
             progress(bands[k + 1] - first, end - first)
     hit = face_id >= 0

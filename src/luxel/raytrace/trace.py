@@ -231,16 +231,30 @@ def _vector(a, k):
     return (a[k], a[k + 1], a[k + 2])
 
 
+@njit(cache=True)
+def _missed_pixel(background, n):
+    """trace_row's colour of a pixel whose n rays all meet nothing: trace's sum for a ray
+    that misses (weight 1 times the background), clamped, summed and averaged as there."""
+    r = g = b = 0.0
+    for _ in range(n):
+        r += min(max(0.0 + 1.0 * background[0], 0.0), 1.0)
+        g += min(max(0.0 + 1.0 * background[1], 0.0), 1.0)
+        b += min(max(0.0 + 1.0 * background[2], 0.0), 1.0)
+    return r / n, g / n, b / n
+
+
 @njit(cache=True, nogil=True)
 def render_rows(first_task, end_task, tasks, row0, row1, width, height, samples, camera,
-                view_projection, geometry, materials, lights, ambient, background, textures,
+                window, view_projection, geometry, materials, lights, ambient, background, textures,
                 options, color, depth, face_id, terms, first):
     """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
     jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
     color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
-    face_id int32 (H, W). The rows are dealt to ``tasks`` tasks, one per thread; a call
-    runs tasks first_task ... end_task − 1 (schedule.run_parts runs them at once).
+    face_id int32 (H, W). window = (i0, i1, j0, j1): only pixels [i0, i1) x [j0, j1)
+    (window y) are traced, the others' rays meet nothing (pipeline.seen_window). The rows
+    are dealt to ``tasks`` tasks, one per thread; a call runs tasks first_task ...
+    end_task − 1 (schedule.run_parts runs them at once).
     terms: NO_TERMS, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1).
     first: the buffers' row 0 is image row ``first`` (they hold a band of the image)."""
     # One task per thread, each tracing every tasks-th row: neighbouring rows cost
@@ -250,15 +264,15 @@ def render_rows(first_task, end_task, tasks, row0, row1, width, height, samples,
         work = (np.empty((STACK, STACK_FIELDS)), np.ones((lights.shape[0], 3)),
                 np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
         for row in range(row0 + task, row1, tasks):
-            trace_row(row, width, height, samples, (camera, view_projection, geometry,
-                                                    materials, lights, ambient, background,
-                                                    textures),
+            trace_row(row, width, height, samples, window, (camera, view_projection, geometry,
+                                                            materials, lights, ambient,
+                                                            background, textures),
                       work, options, color, depth, face_id, terms, row - first)
 
 
 @njit(cache=True)
-def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id, terms,
-              out):
+def trace_row(row, width, height, samples, window, scene, work, options, color, depth, face_id,
+              terms, out):
     """One image row of `render_rows`, written into row ``out`` of the buffers. scene =
     (camera, view_projection, geometry, materials, lights, ambient, background, textures),
     render_rows' arguments; work = this thread's scratch: (ray stack float64 (STACK,
@@ -279,7 +293,15 @@ def trace_row(row, width, height, samples, scene, work, options, color, depth, f
     rays = n + 1 if samples != 1 else 1
     centre_options = TraceOptions(0, options.specular_model, False, False, options.spread,
                                   options.width0, options.see_through, options.opaque_triangles)
+    i0, i1, j0, j1 = window
+    if j < j0 or j >= j1:
+        i0 = i1 = 0
+    missed = _missed_pixel(background, n)
     for i in range(width):
+        if i < i0 or i >= i1:  # outside the window: every ray of the pixel meets nothing
+            face_id[out, i] = -1
+            color[out, i, 0], color[out, i, 1], color[out, i, 2] = missed
+            continue
         r = g = b = 0.0
         for k in range(rays):  # one call site for trace, which is inlined
             if k == n:
