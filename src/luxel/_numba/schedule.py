@@ -44,6 +44,17 @@ def _threads():
     return _pool[1]
 
 
+@numba.njit(cache=True, inline="always")
+def tile_owner(k, tiles_x, threads):
+    """The thread of ``threads`` that draws screen tile k (row-major, tiles_x across):
+    (tx + ty) mod threads, the cards dealt diagonally. With k mod threads, an even number
+    of tiles across (multisampled frames are 4 tiles across at 1920 wide) gave each thread
+    the same columns in every band: vertical stripes, and one of two threads got 69 % of
+    the bunny's 4x coverage (docs/performance.md). One tile across, it is band ty to
+    thread ty mod threads, as before."""
+    return (k % tiles_x + k // tiles_x) % threads
+
+
 def thread_count(n, threads=None):
     """How many threads share n items: ``threads`` (default Numba's thread count,
     numba.set_num_threads), at most NUMBA_NUM_THREADS and n, at least 1."""

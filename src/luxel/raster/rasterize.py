@@ -28,6 +28,7 @@ import numpy as np
 from numba import njit
 
 from .._numba.prefetch import AHEAD, prefetch, prefetch_corners
+from .._numba.schedule import tile_owner
 from ..shading.illumination import MAT_FILTER, MAT_TEXTURE, MAT_WRAP_S, MAT_WRAP_T, material_uv
 from ..shading.textures import sample
 
@@ -267,7 +268,7 @@ def rasterize_tiles(first, end, threads, tris, fixed, window, order, box, start,
                     multisample, tri_material, materials, uv, texels, table, n_levels,
                     texture_alpha, offsets):
     """Tiles in parallel (each owns its pixels, so no two threads write one pixel), dealt
-    to the ``threads`` threads like cards (tile k to thread k mod threads, schedule.py);
+    to the ``threads`` threads like cards, diagonally (schedule.tile_owner);
     a call draws the tiles of threads first ... end − 1 (run_parts runs one per thread);
     each first clears its pixels (face −1, depth 1.0 the far plane, coverage 0), which then
     stay in cache for its triangles. Tiles are 1 << shift pixels wide (tile_shift).
@@ -303,7 +304,9 @@ def rasterize_tiles(first, end, threads, tris, fixed, window, order, box, start,
             own_face = np.empty(TILE_HEIGHT * tile_w * n_samples, np.int32)
             own_depth = np.empty(TILE_HEIGHT * tile_w * n_samples, np.float32)
             own_coverage = np.empty(TILE_HEIGHT * tile_w, np.int32)
-        for k in range(thread, n_tiles, threads):
+        for k in range(n_tiles):
+            if tile_owner(k, tiles_x, threads) != thread:
+                continue
             tx0 = (k % tiles_x) * tile_w
             ty0 = bottom + (k // tiles_x) * TILE_HEIGHT
             tx1 = min(tx0 + tile_w, width) - 1
