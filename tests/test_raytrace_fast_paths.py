@@ -3,9 +3,9 @@
 - shadow rays when every triangle is opaque and no texel is cut out
   (``trace._through_spheres``): the same transmission as the general walk of nearest
   hits (``trace.transmission`` with the shortcut off), bit for bit;
-- pixels outside ``pipeline.seen_window`` (rays that meet nothing, not traced): the
-  same pixels as when every pixel is traced, bit for bit, and no pixel outside it sees
-  anything in the full trace;
+- pixels outside ``pipeline.seen_tiles`` (rays that meet nothing, not traced): the
+  same pixels as when every pixel is traced, bit for bit, and no pixel outside them
+  sees anything in the full trace;
 - ``borrow.borrow``: views that read the same data and leave the owners' reference
   counts as they were.
 """
@@ -19,6 +19,7 @@ from numba import njit
 
 import luxel as lx
 from luxel.raytrace import pipeline, trace
+from luxel.raytrace.records import TILE_BITS
 from luxel._numba.borrow import borrow
 from luxel.raytrace.bvh import STACK_SIZE
 from luxel.shading.textures import pack_textures
@@ -100,7 +101,7 @@ def test_opaque_triangle_shortcut_renders_as_the_general_walk():
 
 
 def _window_scene(primitive):
-    """A small model in one corner of the view: the seen window is a small part of it."""
+    """A small model off the centre of the view: a small part of the image sees it."""
     scene = lx.Scene(background=(0.2, 0.3, 0.4))
     shape = {"mesh": lx.primitives.torus(), "sphere": lx.primitives.sphere(),
              "box": lx.primitives.cube()}[primitive]
@@ -121,26 +122,42 @@ WINDOW_CAMERAS = {
 @pytest.mark.parametrize("primitive", ["mesh", "sphere", "box"])
 @pytest.mark.parametrize("view", list(WINDOW_CAMERAS))
 @pytest.mark.parametrize("samples", [1, 4])
-def test_pixels_outside_the_seen_window_are_those_of_a_full_trace(primitive, view, samples,
-                                                                  monkeypatch):
+def test_pixels_outside_the_seen_tiles_are_those_of_a_full_trace(primitive, view, samples,
+                                                                 monkeypatch):
     scene, camera = _window_scene(primitive), WINDOW_CAMERAS[view]
-    W, H = 48, 36
-    draw = scene.flatten()
-    window = pipeline.seen_window(pipeline.cached_geometry(draw, True)[0], camera, W, H)
+    W, H = 52, 36   # not whole tiles
+    seen = pipeline.seen_tiles(pipeline.cached_geometry(scene.flatten(), True)[0], camera, W, H)
     windowed = lx.render(scene, camera, W, H, renderer="raytrace", samples=samples)
-    monkeypatch.setattr(pipeline, "seen_window", lambda geometry, camera, w, h: (0, w, 0, h))
+    monkeypatch.setattr(pipeline, "seen_tiles", lambda geometry, camera, w, h: np.ones_like(seen))
     full = lx.render(scene, camera, W, H, renderer="raytrace", samples=samples)
     for a, b in ((windowed.color, full.color), (windowed.depth, full.depth),
                  (windowed.face_id, full.face_id)):
         np.testing.assert_array_equal(a, b)
-    i0, i1, j0, j1 = window
-    inside = np.zeros((H, W), bool)
-    inside[H - j1:H - j0, i0:i1] = True  # window y from the bottom; rows from the top
+    T = 1 << TILE_BITS
+    assert seen.shape == (-(-H // T), -(-W // T))
+    inside = np.repeat(np.repeat(seen, T, 0), T, 1)[:H, :W][::-1] == 1  # rows from the top
     assert not (full.face_id[~inside] != -1).any()
     if view in ("perspective", "orthographic"):  # the model is seen, in a part of the view
         assert 0 < inside.mean() < 0.5 and (full.face_id[inside] != -1).any()
     if view == "behind":   # the model is behind the eye: nothing is traced
-        assert window == (0, 0, 0, 0)
+        assert not seen.any()
+    if view == "beside" and primitive != "mesh":  # its one box reaches behind the eye:
+        assert seen.all()                           # everything is traced
+
+
+def test_seen_tiles_follow_a_mesh_closer_than_its_bounding_box():
+    """A torus seen face on: the tiles in its hole and its box's corners are not traced
+    (the BVH's boxes below the root hug it), and every pixel that sees it is."""
+    scene = lx.Scene()
+    scene.add(lx.primitives.torus(major_radius=1.0, minor_radius=0.2), lx.Material(),
+              transform=lx.transforms.rotate_x(math.pi / 2))
+    camera = lx.Camera(eye=(0, 0, 4), target=(0, 0, 0), fovy=math.radians(45))
+    W = H = 128
+    seen = pipeline.seen_tiles(pipeline.cached_geometry(scene.flatten(), True)[0], camera, W, H)
+    frame = lx.render(scene, camera, W, H, renderer="raytrace")
+    inside = np.repeat(np.repeat(seen, 8, 0), 8, 1)[::-1] == 1
+    assert not (frame.face_id[~inside] != -1).any()
+    assert not inside[H // 2, W // 2] and not inside[8, 8] and not inside[-8, -8]
 
 
 @njit

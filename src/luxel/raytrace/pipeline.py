@@ -12,8 +12,8 @@ import numpy as np
 from .._numba.schedule import run_parts, thread_count
 from ..geometry.primitives import plane_frame
 from ..shading.illumination import MAT_TEXTURE, MAT_TRANSPARENCY, NO_TERMS
-from .bvh import build_bvh, build_wide
-from .records import CAMERA_HALF, Geometry, TraceOptions
+from .bvh import WIDTH, build_bvh, build_wide
+from .records import CAMERA_HALF, TILE_BITS, Geometry, TraceOptions
 from .shapes import BOX, BOX_TO_WORLD, SHAPE_SIZE, SHAPE_TYPE, pack_box, pack_plane
 from .trace import render_rows
 
@@ -145,52 +145,85 @@ def camera_rays(camera, width, height):
                            half, [camera.near, camera.far]])  # at records.CAMERA_* offsets
 
 
-def _corners(lo, hi):
-    """The 8 corners (8, 3) of the box [lo, hi]."""
-    pick = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], bool)
-    return np.where(pick, hi, lo)
-
-
-def seen_window(geometry, camera, width, height):
-    """(i0, i1, j0, j1): the pixels [i0, i1) x [j0, j1) (j: window y from the bottom, as
-    trace.primary_ray takes it) whose rays can meet anything at all; every other pixel's
-    rays meet nothing and see only the background, so they are not traced. It is the
-    screen rectangle around the projected corners of boxes that hold everything a ray can
-    hit (the BVH's root box, each sphere's and each analytic box's), two pixels wider on
-    each side (a ray through a pixel may be jittered up to a pixel off its centre; the
-    projection's own rounding is ~1e-16 of a pixel). A perspective camera sees a box in
-    front of the eye inside the projection of its corners (it is convex); a box reaching
-    behind the eye, or an infinite plane, gives the whole image."""
-    whole = (0, width, 0, height)
-    boxes = [_corners(geometry.lo[0], geometry.hi[0])] if geometry.lo.shape[0] else []
+def _boxes(geometry, most=256):
+    """Boxes (lo (K, 3), hi (K, 3)) that hold everything a ray can hit — the BVH4's child
+    boxes a few levels down (at most about `most` of them; a leaf where the tree ends
+    first), each sphere's and each analytic box's — or None when something has no box
+    (an infinite plane)."""
+    lo, hi = [], []
+    bounds, child, size = geometry.wide_bounds, geometry.wide_child, geometry.wide_size
+    nodes = np.zeros(1 if bounds.shape[0] else 0, np.int64)
+    while len(nodes):
+        real = np.isfinite(bounds[nodes, 0, :])          # (n, WIDTH); an empty lane is inf
+        inner = real & (size[nodes] == 0)
+        last = not inner.any() or inner.sum() * WIDTH > most
+        keep = real if last else real & ~inner           # these lanes' boxes are the answer
+        lo.append(bounds[nodes, 0:3, :].transpose(0, 2, 1)[keep])
+        hi.append(bounds[nodes, 3:6, :].transpose(0, 2, 1)[keep])
+        nodes = np.zeros(0, np.int64) if last else child[nodes][inner].astype(np.int64)
     for c, r in zip(geometry.centres, geometry.radii):
-        boxes.append(_corners(c - r, c + r))
+        lo.append((c - r)[None])
+        hi.append((c + r)[None])
+    cube = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], float) * 2.0 - 1.0
     for row in geometry.shapes:
         if row[SHAPE_TYPE] != BOX:
-            return whole  # an infinite plane: seen everywhere
+            return None  # an infinite plane: seen everywhere
         M = row[BOX_TO_WORLD:BOX_TO_WORLD + 12].reshape(3, 4)
-        boxes.append(_corners(-np.ones(3), np.ones(3)) @ M[:, :3].T + M[:, 3])
-    if not boxes:
-        return (0, 0, 0, 0)
+        corners = cube @ M[:, :3].T + M[:, 3]
+        lo.append(corners.min(axis=0)[None])
+        hi.append(corners.max(axis=0)[None])
+    if not lo:
+        return np.zeros((0, 3)), np.zeros((0, 3))
+    return np.concatenate(lo).astype(np.float64), np.concatenate(hi).astype(np.float64)
+
+
+def seen_tiles(geometry, camera, width, height):
+    """uint8 (ceil(H / T), ceil(W / T)), T = 2**TILE_BITS: 1 at each tile of T x T pixels
+    whose rays may meet something (row k: window y from k T up, as trace.primary_ray
+    takes it), 0 where every ray of every pixel meets nothing and sees the background —
+    those pixels are not traced. A tile is seen when it touches the screen rectangle of
+    the projected corners of one of `_boxes`, widened by two pixels (a ray may be
+    jittered up to a pixel off its pixel's centre; the projection's own rounding is
+    ~1e-16 of a pixel). A perspective camera sees a box that is in front of the eye
+    within the projection of its corners (the box is convex); a box wholly behind the
+    eye is never seen (rays start at t = near > 0); one reaching behind it, or an
+    infinite plane, makes every tile seen."""
+    T = 1 << TILE_BITS
+    ty, tx = -(-height // T), -(-width // T)
+    everywhere = np.ones((ty, tx), np.uint8)
+    boxes = _boxes(geometry)
+    if boxes is None:
+        return everywhere
+    lo, hi = boxes
+    pick = np.array([[(k >> a) & 1 for a in range(3)] for k in range(8)], bool)
+    corners = np.where(pick[None], hi[:, None], lo[:, None])   # (K, 8, 3)
     V = camera.view_matrix()
-    v = np.concatenate(boxes) - camera.eye
+    v = corners - camera.eye
     ex, ey, ahead = v @ V[0, :3], v @ V[1, :3], -(v @ V[2, :3])
     if not camera.orthographic:
-        if not (ahead > 0.0).any():
-            return (0, 0, 0, 0)  # all behind the eye, where no ray goes (t > near > 0)
-        if not (ahead > 0.0).all():
-            return whole
-        ex, ey = ex / ahead, ey / ahead
+        front = ahead > 0.0
+        if (front.any(axis=1) & ~front.all(axis=1)).any():
+            return everywhere   # a box reaching behind the eye
+        keep = front.all(axis=1)
+        ex, ey = ex[keep] / ahead[keep], ey[keep] / ahead[keep]
     half = camera_rays(camera, width, height)[CAMERA_HALF:CAMERA_HALF + 2]
     with np.errstate(all="ignore"):
         sx = (ex / half[0] + 1.0) * (0.5 * width)   # primary_ray's map, inverted
         sy = (ey / half[1] + 1.0) * (0.5 * height)
     if not (np.isfinite(sx).all() and np.isfinite(sy).all()):
-        return whole
-    return (int(np.clip(math.floor(sx.min()) - 2, 0, width)),
-            int(np.clip(math.ceil(sx.max()) + 2, 0, width)),
-            int(np.clip(math.floor(sy.min()) - 2, 0, height)),
-            int(np.clip(math.ceil(sy.max()) + 2, 0, height)))
+        return everywhere
+    seen = np.zeros((ty + 1, tx + 1), np.int64)      # a difference array of the rectangles
+    if len(sx):
+        i0 = np.clip(np.floor(sx.min(axis=1)) - 2, 0, width).astype(np.int64)
+        i1 = np.clip(np.ceil(sx.max(axis=1)) + 2, 0, width).astype(np.int64)
+        j0 = np.clip(np.floor(sy.min(axis=1)) - 2, 0, height).astype(np.int64)
+        j1 = np.clip(np.ceil(sy.max(axis=1)) + 2, 0, height).astype(np.int64)
+        on = (i0 < i1) & (j0 < j1)
+        x0, x1 = i0[on] >> TILE_BITS, ((i1[on] - 1) >> TILE_BITS) + 1   # tiles [x0, x1)
+        y0, y1 = j0[on] >> TILE_BITS, ((j1[on] - 1) >> TILE_BITS) + 1
+        for y, x, w in ((y0, x0, 1), (y0, x1, -1), (y1, x0, -1), (y1, x1, 1)):
+            np.add.at(seen, (y, x), w)
+    return np.ascontiguousarray(seen.cumsum(axis=0).cumsum(axis=1)[:ty, :tx] > 0, np.uint8)
 
 
 def render_raytrace(draw, camera, width, height, specular_model, background, max_depth=5,
@@ -215,23 +248,23 @@ def render_raytrace(draw, camera, width, height, specular_model, background, max
     options = TraceOptions(int(max_depth), int(specular_model), bool(shadows), bool(fresnel),
                            float(spread), float(width0), see_through, bool(opaque_triangles))
     first, end = (0, height) if rows is None else rows
-    color = np.zeros((end - first, width, 3), np.float32)
-    depth = np.ones((end - first, width), np.float32)
-    face_id = np.full((end - first, width), -1, np.int32)
+    # every pixel of the band is written by trace_row: no fill first
+    color = np.empty((end - first, width, 3), np.float32)
+    depth = np.empty((end - first, width), np.float32)
+    face_id = np.empty((end - first, width), np.int32)
     view_projection = camera.projection_matrix(width / height) @ camera.view_matrix()
     rays = camera_rays(camera, width, height)
     # lx.explain's terms are written by every ray, so it traces every pixel
-    window = seen_window(geometry, camera, width, height) if terms is None else \
-        (0, width, 0, height)
+    seen = seen_tiles(geometry, camera, width, height) if terms is None else \
+        np.ones((-(-height >> TILE_BITS), -(-width >> TILE_BITS)), np.uint8)
     bands = np.linspace(first, end, min(BANDS, end - first) + 1).astype(int)
     for k in range(len(bands) - 1):
         tasks = thread_count(int(bands[k + 1] - bands[k]))
         run_parts(render_rows, tasks, tasks, int(bands[k]), int(bands[k + 1]), width, height,
-                  int(samples), rays, window, view_projection, geometry, draw.materials,
-                  draw.lights, draw.ambient, background, (texels, table, n_levels, has_alpha),
-                  options, color, depth, face_id, NO_TERMS if terms is None else terms, first)
+                  int(samples), rays, seen, view_projection, geometry, face_ids,
+                  draw.materials, draw.lights, draw.ambient, background,
+                  (texels, table, n_levels, has_alpha), options, color, depth, face_id,
+                  NO_TERMS if terms is None else terms, first)
         if progress is not None:
             progress(bands[k + 1] - first, end - first)
-    hit = face_id >= 0
-    face_id[hit] = face_ids[face_id[hit]]
     return color, depth, face_id

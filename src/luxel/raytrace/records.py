@@ -50,6 +50,8 @@ CAMERA_HALF = 13          # 2
 CAMERA_NEAR, CAMERA_FAR = 15, 16
 CAMERA_SIZE = 17
 
+TILE_BITS = 3  # pipeline.seen_tiles' tiles are 2**TILE_BITS pixels square
+
 
 class TraceOptions(NamedTuple):
     """How `trace` follows a ray. spread and width0 describe a pixel's ray cone (radians

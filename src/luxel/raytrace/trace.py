@@ -35,7 +35,7 @@ from .bvh import STACK_SIZE
 from .hits import MISS, SHAPE, SPHERE, TRIANGLE, footprint, hit_point, surface, surface_uv, \
     visible_hit
 from .records import (CAMERA_EYE, CAMERA_FAR, CAMERA_FORWARD, CAMERA_HALF, CAMERA_NEAR,
-                      CAMERA_ORTHOGRAPHIC, CAMERA_RIGHT, CAMERA_UP, TraceOptions)
+                      CAMERA_ORTHOGRAPHIC, CAMERA_RIGHT, CAMERA_UP, TILE_BITS, TraceOptions)
 from .shadows import OFFSET, transmission
 from .shapes import checker_colour, has_checker, shape_face_id
 from .terms import (PATH_LOCAL, PATH_REFLECTED, PATH_REFRACTED, add_to_path, branch_of,
@@ -245,16 +245,16 @@ def _missed_pixel(background, n):
 
 @njit(cache=True, nogil=True)
 def render_rows(first_task, end_task, tasks, row0, row1, width, height, samples, camera,
-                window, view_projection, geometry, materials, lights, ambient, background, textures,
-                options, color, depth, face_id, terms, first):
+                seen, view_projection, geometry, face_ids, materials, lights, ambient, background,
+                textures, options, color, depth, face_id, terms, first):
     """Trace image rows [row0, row1) in parallel, ``samples`` x ``samples`` stratified,
     jittered sub-pixel positions per pixel (the pixel centre when samples == 1); write
     color float32 (H, W, 3) (the mean of per-sample colours clamped to [0, 1]), depth
     float32 (H, W) (window z of the first hit at the pixel centre, 1.0 on a miss) and
-    face_id int32 (H, W). window = (i0, i1, j0, j1): only pixels [i0, i1) x [j0, j1)
-    (window y) are traced, the others' rays meet nothing (pipeline.seen_window). The rows
-    are dealt to ``tasks`` tasks, one per thread; a call runs tasks first_task ...
-    end_task − 1 (schedule.run_parts runs them at once).
+    face_id int32 (H, W) (face_ids[the Geometry face hit], or ANALYTIC_ID, -1 on a miss).
+    seen: uint8, pipeline.seen_tiles: only pixels in its tiles marked 1 are traced, the
+    others' rays meet nothing. The rows are dealt to ``tasks`` tasks, one per thread; a
+    call runs tasks first_task ... end_task − 1 (schedule.run_parts runs them at once).
     terms: NO_TERMS, or float32 (H, W, path_rows(n_lights)) for lx.explain (samples 1).
     first: the buffers' row 0 is image row ``first`` (they hold a band of the image)."""
     # One task per thread, each tracing every tasks-th row: neighbouring rows cost
@@ -264,25 +264,25 @@ def render_rows(first_task, end_task, tasks, row0, row1, width, height, samples,
         work = (np.empty((STACK, STACK_FIELDS)), np.ones((lights.shape[0], 3)),
                 np.empty(STACK_SIZE, np.int32), np.empty(STACK_SIZE))
         for row in range(row0 + task, row1, tasks):
-            trace_row(row, width, height, samples, window, (camera, view_projection, geometry,
-                                                            materials, lights, ambient,
-                                                            background, textures),
+            trace_row(row, width, height, samples, (camera, view_projection, geometry,
+                                                    materials, lights, ambient, background,
+                                                    textures, seen, face_ids),
                       work, options, color, depth, face_id, terms, row - first)
 
 
 @njit(cache=True)
-def trace_row(row, width, height, samples, window, scene, work, options, color, depth, face_id,
-              terms, out):
+def trace_row(row, width, height, samples, scene, work, options, color, depth, face_id, terms,
+              out):
     """One image row of `render_rows`, written into row ``out`` of the buffers. scene =
-    (camera, view_projection, geometry, materials, lights, ambient, background, textures),
-    render_rows' arguments; work = this thread's scratch: (ray stack float64 (STACK,
-    STACK_FIELDS), light visibility float64 (n_lights, 3), BVH stacks int32 (STACK_SIZE,),
-    float64 (STACK_SIZE,)); terms: see trace."""
+    (camera, view_projection, geometry, materials, lights, ambient, background, textures,
+    seen, face_ids), render_rows' arguments; work = this thread's scratch: (ray stack
+    float64 (STACK, STACK_FIELDS), light visibility float64 (n_lights, 3), BVH stacks
+    int32 (STACK_SIZE,), float64 (STACK_SIZE,)); terms: see trace."""
     # Everything as uncounted views (_numba/borrow.py; our caller keeps the arrays alive):
     # the per-ray calls would otherwise spend much of their time on atomic reference
     # counts of these ~30 arrays.
-    camera, view_projection, geometry, materials, lights, ambient, background, textures = \
-        borrow(scene)
+    camera, view_projection, geometry, materials, lights, ambient, background, textures, \
+        seen, face_ids = borrow(scene)
     stack, visibility, nodes, entries = borrow(work)
     terms = borrow(terms)
     scratch = (nodes, entries)
@@ -293,13 +293,12 @@ def trace_row(row, width, height, samples, window, scene, work, options, color, 
     rays = n + 1 if samples != 1 else 1
     centre_options = TraceOptions(0, options.specular_model, False, False, options.spread,
                                   options.width0, options.see_through, options.opaque_triangles)
-    i0, i1, j0, j1 = window
-    if j < j0 or j >= j1:
-        i0 = i1 = 0
     missed = _missed_pixel(background, n)
+    seen_row = seen[j >> TILE_BITS]
     for i in range(width):
-        if i < i0 or i >= i1:  # outside the window: every ray of the pixel meets nothing
+        if not seen_row[i >> TILE_BITS]:  # every ray of the pixel meets nothing
             face_id[out, i] = -1
+            depth[out, i] = 1.0
             color[out, i, 0], color[out, i, 1], color[out, i, 2] = missed
             continue
         r = g = b = 0.0
@@ -326,7 +325,8 @@ def trace_row(row, width, height, samples, window, scene, work, options, color, 
                 g += min(max(c[1], 0.0), 1.0)
                 b += min(max(c[2], 0.0), 1.0)
             if k == rays - 1:  # the pixel centre's ray
-                face_id[out, i] = fid
+                face_id[out, i] = fid if fid < 0 else face_ids[fid]
+                depth[out, i] = 1.0
                 if fid != -1:
                     P = (o[0] + t * d[0], o[1] + t * d[1], o[2] + t * d[2])
                     M = view_projection
