@@ -114,7 +114,7 @@ def clip_triangles(clip, faces, status, guard):
                 poly[k, c] = clip[faces[f, k], c]
             poly[k, 4:] = 0.0
             poly[k, 4 + k] = 1.0
-        count = 3
+        count = np.int64(3)  # (a plain 3 would compile _clip_polygon once more, for Literal[int](3))
         for plane in range(_N_PLANES):
             count = _clip_polygon(poly, count, scratch, plane, guard)
             poly, scratch = scratch, poly

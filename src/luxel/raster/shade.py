@@ -138,7 +138,7 @@ def flat_parts(frag_face, frag_material, faces, vertices, camera, materials, lig
     the store itself)."""
     n = frag_face.shape[0]
     run = np.empty(n, np.int32)  # the run each fragment belongs to
-    runs = 0
+    runs = np.int64(0)  # (not a literal 0: see shade_fragments' n)
     for k in range(n):
         if k == 0 or frag_face[k] != frag_face[k - 1]:
             runs += 1
@@ -202,7 +202,7 @@ def gouraud_parts(frag_face, frag_material, bary, faces, vertices, camera, mater
     slot = np.empty((3, n), np.int32)  # each corner's row in lit
     todo, todo_material = np.empty(3 * n, np.int32), np.empty(3 * n, np.int32)
     tag = block << ROW_BITS
-    m = 0
+    m = np.int64(0)  # (not a literal 0: see shade_fragments' n)
     for k in range(n):
         if k + AHEAD < n:
             prefetch_corners(slot_of, faces, frag_face[k + AHEAD])
@@ -321,7 +321,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
         resolve = np.empty(((bottom - top) * W if many else 0, 3))
         resolve_row = np.empty((bottom - top) * W if many else 0, np.int32)
         resolve_column = np.empty((bottom - top) * W if many else 0, np.int32)
-        n = n_resolve = 0
+        n = n_resolve = np.int64(0)  # (a literal 0 would type the kernels called with n twice)
         for r in range(top, bottom):
             for c in range(W):
                 f = face[r, c]
@@ -365,7 +365,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
         # 2. base and extra of eq. (26) per fragment.
         base = np.empty((3, n))
         extra = np.empty((3, n))
-        block_terms = term_rows_for(terms, n if mode != FLAT else 0)
+        block_terms = term_rows_for(terms, n if mode != FLAT else np.int64(0))
         term_column = np.empty(0, np.int32)  # flat: each fragment's column of block_terms
         if mode == PHONG:
             P, N, V = np.empty((3, n)), np.empty((3, n)), np.empty((3, n))
