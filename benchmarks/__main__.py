@@ -620,7 +620,11 @@ How each side is timed and what is known to differ:
   first hit) with its BVH already built; Embree's is the `run` call alone on precomputed
   float32 rays, returning triangle ids only (no shading). embreex's `run` is a serial loop
   that releases the GIL, so the rays are split in two halves traced on two threads (CPU/wall
-  shows how many cores were kept busy).
+  shows how many cores were kept busy). Embree traces every pixel's ray; luxel traces only
+  the pixels of the 8x8 tiles its BVH's boxes project onto (`pipeline.seen_tiles`: 19.5 %
+  of this frame's pixels; 14.6 % see the dragon) and gives the others the background, as
+  the rays it does not trace would (bit for bit, tested), so its Mrays/s counts every
+  pixel's ray.
 """
 
 
