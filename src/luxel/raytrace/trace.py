@@ -71,7 +71,7 @@ def schlick(cos_i, n1, n2):
     return r0 + (1.0 - r0) * (1.0 - cos_i) ** 5
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
 def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
     stack[sp, 0], stack[sp, 1], stack[sp, 2] = o
     stack[sp, 3], stack[sp, 4], stack[sp, 5] = d
@@ -122,7 +122,7 @@ def trace(o, d, tmin, tmax, geometry, materials, lights, ambient, background, te
             g += w[1] * background[1]
             b += w[2] * background[2]
             if depth > 0 and explaining:  # (a primary ray's background is no path of a surface)
-                add_to_path(terms, pixel, path, w, background)
+                add_to_path(terms, pixel, path, w, (background[0], background[1], background[2]))
             continue
         P, magnitude = hit_point(o, d, t, kind, index, b1, b2, geometry)
         if depth == 0 and kind == SHAPE:
@@ -226,7 +226,7 @@ def primary_ray(camera, sx, sy, width, height):
     return e, d, near, far
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
 def _vector(a, k):
     return (a[k], a[k + 1], a[k + 2])
 

@@ -229,7 +229,7 @@ def _walk(bounds, child, size, split, lo, hi, first, count, tri, o, d, tmin, tma
     if not ray_box_interval(o, inv, _row(lo, 0), _row(hi, 0), tmin, tmax)[0]:
         return INF, -1, 0.0, 0.0   # the root's box alone first: most primary rays miss it
     best_t = tmax
-    best_s = -1
+    best_s = np.int64(-1)  # (not a literal -1: _precedes would compile twice)
     best_b1 = 0.0
     best_b2 = 0.0
     node = 0
