@@ -218,7 +218,10 @@ def shade(mode, fragments, draw, clip, camera, specular_model, textures, backgro
     lighting = (draw.materials, draw.lights, draw.ambient, camera, specular_model, shadows)
     blocks = interleaved((len(color) + BLOCK_ROWS - 1) // BLOCK_ROWS)
     first, height = (0, len(color)) if band is None else band
-    run_parts(SHADERS[mode], len(blocks), blocks, color, fragments.face, fragments.multisample,
+    multisample = fragments.multisample  # + the sample points: their count a constant
+    if multisample is not None:
+        multisample = multisample + (sample_tuple(fragments.samples),)
+    run_parts(SHADERS[mode], len(blocks), blocks, color, fragments.face, multisample,
               mesh, lighting, slot_of, texels, table, n_levels, background,
               NO_TERMS if terms is None else terms, (first, height))
     return color

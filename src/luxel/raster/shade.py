@@ -269,7 +269,8 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
     (schedule.run_parts runs the parts at once).
 
     multisample: None (one sample, the pixel's centre), or (sample_face (H, W·N), mixed
-    (H, W)) as pipeline.Fragments has them: each face seen by some sample of a pixel is
+    (H, W)) as pipeline.Fragments has them, and the N sample points (rasterize.sample_tuple:
+    N a constant of the compiled kernel): each face seen by some sample of a pixel is
     shaded once, at the pixel centre (even where the centre lies outside it, as GL
     without sample shading), and the pixel gets the mean over its samples of their face's
     colour or the background (SPEC §1), summed in a resolve entry where the samples saw
@@ -298,7 +299,7 @@ def shade_fragments(mode, first_block, end_block, blocks, color, face, multisamp
     materials, lights, ambient, camera, specular_model, shadows = lighting
     H, W = color.shape[0], color.shape[1]
     first, frame_height = band
-    n_samples = 1 if multisample is None else multisample[0].shape[1] // W
+    n_samples = 1 if multisample is None else len(multisample[2])  # a constant: loops unroll
     screen = (float(W), float(frame_height))
     bg = _clamp01((background[0], background[1], background[2]))
     ndc_x, ndc_y = pixel_ndc(W, frame_height)
