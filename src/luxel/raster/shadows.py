@@ -305,7 +305,9 @@ def visibility_batch(shadow, lights, P, N, visibility, everywhere):
                      A[2, 0], A[2, 1], A[2, 2], A[2, 3], A[3, 0], A[3, 1], A[3, 2], A[3, 3])
                 perspective = params[m, PERSPECTIVE] != 0.0
                 near, far, texel = params[m, NEAR], params[m, FAR], params[m, TEXEL]
-                for j in range(start, end):
+                # An unsigned index: with a signed one every access carries Numba's
+                # negative-index wraparound (docs/performance.md).
+                for j in range(np.uint64(start), np.uint64(end)):
                     xw[j], yw[j], zw[j], z[j] = _in_map(
                         Q, toward, orthographic, M, perspective, near, far, texel, size, pcf,
                         (P[0, j], P[1, j], P[2, j]), (N[0, j], N[1, j], N[2, j]))
