@@ -51,7 +51,7 @@ def branch_of(terms, stack, sp):
     return int(stack[sp, BRANCH])
 
 
-@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
+@njit(cache=True)
 def tag_branch(terms, stack, sp, depth, parent, path):
     """The ray just pushed at stack[sp] belongs to ``path`` when pushed by the first hit
     (depth 0), else to its parent's path."""

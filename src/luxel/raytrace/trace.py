@@ -71,7 +71,7 @@ def schlick(cos_i, n1, n2):
     return r0 + (1.0 - r0) * (1.0 - cos_i) ** 5
 
 
-@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
+@njit(cache=True)
 def _push(stack, sp, o, d, w, depth, tmin, tmax, cone):
     stack[sp, 0], stack[sp, 1], stack[sp, 2] = o
     stack[sp, 3], stack[sp, 4], stack[sp, 5] = d
@@ -226,7 +226,7 @@ def primary_ray(camera, sx, sy, width, height):
     return e, d, near, far
 
 
-@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
+@njit(cache=True)
 def _vector(a, k):
     return (a[k], a[k + 1], a[k + 2])
 

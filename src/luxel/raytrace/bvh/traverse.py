@@ -43,12 +43,12 @@ def _local_array_jit(n, dtype):
     return impl
 
 
-@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
+@njit(cache=True)
 def _row(a, i):
     return (a[i, 0], a[i, 1], a[i, 2])
 
 
-@njit(cache=True, inline="always")  # tiny: a call compiles per constant argument
+@njit(cache=True)
 def _corner(tri, s, k):
     return (tri[s, k, 0], tri[s, k, 1], tri[s, k, 2])
 
