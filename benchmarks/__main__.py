@@ -421,6 +421,15 @@ def case_raytrace(report, peers, quick, repeats, images):
 
 # ---------------------------------------------------------------- case 3: primary rays
 
+def traced_pixels(scene, camera, width, height):
+    """bool (H, W): the pixels whose rays luxel's ray tracer traces (raytrace.pipeline's
+    seen tiles; row 0 at the top)."""
+    from luxel.raytrace.pipeline import TILE_BITS, cached_geometry, seen_tiles
+    seen = seen_tiles(cached_geometry(scene.flatten(), True)[0], camera, width, height)
+    rows = (height - 1 - np.arange(height)) >> TILE_BITS   # tile rows count from the bottom
+    return seen[rows][:, np.arange(width) >> TILE_BITS].astype(bool)
+
+
 def case_primary(report, peers, quick, repeats, images):
     embree = peers["embree"][0]
     width, height = (640, 360) if quick else (1920, 1080)
@@ -444,6 +453,12 @@ def case_primary(report, peers, quick, repeats, images):
             cpu.append((d.ru_utime + d.ru_stime - c.ru_utime - c.ru_stime) / seconds)
             return ids, seconds
         sides["embree"] = embree_side
+        # Equal work: luxel traces only the pixels of its seen tiles (the others' rays can
+        # meet nothing and get the background bit for bit), so Embree is also timed on
+        # just those rays.
+        traced = traced_pixels(scene, camera, width, height).ravel()
+        seen_rays = tuple(np.ascontiguousarray(a[traced]) for a in ray_arrays)
+        sides["embree seen"] = lambda: tracer.trace(*seen_rays)
     got = alternate(sides, repeats)
     frame, luxel_ms = got["luxel"]
     case = f"primary rays dragon {mesh.triangle_count // 1000}k {width}x{height}"
@@ -452,6 +467,7 @@ def case_primary(report, peers, quick, repeats, images):
         report.row(case, luxel_ms, "Embree (missing)", None, "", luxel_rate)
         return
     ids, embree_ms = got["embree"]
+    seen_ms = got["embree seen"][1]
     fid = frame.face_id.ravel()
     hit_differs = float(((fid >= 0) != (ids >= 0)).mean())
     same = float((fid == ids)[ids >= 0].mean())
@@ -461,6 +477,9 @@ def case_primary(report, peers, quick, repeats, images):
                f"{luxel_rate}, Embree {rays / embree_ms / 1000:.2f} Mrays/s ({THREADS} threads, "
                f"CPU/wall {statistics.median(cpu):.2f}); Embree BVH build "
                f"{tracer.build_seconds:.2f} s")
+    report.row(f"{case}, the same rays", luxel_ms, "Embree, seen tiles", seen_ms, "",
+               f"luxel traces {100 * traced.mean():.1f} % of the pixels (its seen tiles); "
+               f"Embree timed on those {traced.sum():,} rays alone")
     if same < 0.99:
         report.warn(f"{case}: luxel's ray tracer reports a different first triangle than Embree "
                     f"at {100 * (1 - same):.1f} % of the pixels")
