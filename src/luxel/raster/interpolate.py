@@ -115,10 +115,15 @@ def barycentrics(frag_face, row, column, ndc_x, ndc_y, faces, clip, bary):
     fragment, face frag_face int32 (n,) at pixel row, column int32 (n,), whose centre is
     at NDC (ndc_x[column], ndc_y[row]) (pixel_ndc); clip (V, 4) the clip coordinates."""
     n = frag_face.shape[0]
+    face = -1
+    adj = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
     for k in range(n):
         if k + 2 * AHEAD < n:  # the face's row, which the corner prefetch below reads
             prefetch(faces, frag_face[k + 2 * AHEAD])
         if k + AHEAD < n:
             prefetch_corners(clip, faces, frag_face[k + AHEAD])
+        if frag_face[k] != face:  # a run of a row's fragments on one face shares it
+            face = frag_face[k]
+            adj = face_adjugate(clip, faces, face)
         bary[0, k], bary[1, k], bary[2, k], _ = perspective_barycentrics(
-            face_adjugate(clip, faces, frag_face[k]), ndc_x[column[k]], ndc_y[row[k]])
+            adj, ndc_x[column[k]], ndc_y[row[k]])
