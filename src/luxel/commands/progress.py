@@ -32,7 +32,7 @@ def _progress_console():
 #: What a first render waits on Numba, in seconds, as the README's "First run" gives it (a
 #: fresh cache, measured on the idle 2-core development machine): one raster render, the
 #: demo's three shading modes, one ray-traced render.
-FIRST_COMPILE_SECONDS = {"raster": 25, "demo": 35, "raytrace": 80}
+FIRST_COMPILE_SECONDS = {"raster": 25, "demo": 35, "raytrace": 95}
 
 
 def _first_run_hint(renderer, shading, seconds=None):
