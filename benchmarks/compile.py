@@ -90,8 +90,8 @@ def summary(renderer, profile, top):
             f"process, CPU seconds): import {profile['import_cpu']:.1f} s + first render "
             f"{profile['render_cpu']:.1f} s (wall, import included: {profile['wall']:.1f} s); "
             f"{len(kernels)} kernels compiled in {compiled:.1f} s, {ours:.1f} s of them "
-            f"luxel's (the rest Numba's own implementations: np.empty, min, ...); dearest, "
-            f"exclusive of callees: {dearest}")
+            f"luxel's (the rest Numba's own implementations: np.empty, min, ...)"
+            + (f"; dearest, exclusive of callees: {dearest}" if top else ""))
 
 
 def main(argv=None):
